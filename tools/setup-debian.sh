@@ -11,6 +11,8 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools cyclonedds-dev cyclonedds-tools
   # libraries
   libeigen3-dev libyaml-cpp-dev libzstd-dev liblz4-dev libevdev-dev libtinyxml2-dev
+  # command lines, JSON, the WebSocket/HTTP server (standalone asio), certificates
+  libcli11-dev nlohmann-json3-dev libwebsocketpp-dev libasio-dev openssl libssl-dev
   # deployment: systemd-analyze verifies the generated units, ip builds the test's hosts
   systemd
   # tests and benchmarks
@@ -21,6 +23,8 @@ packages=(
   qemu-system-x86 busybox-static cpio xz-utils
   # reports
   gnuplot-nox
+  # browser tests of served pages (headless, driven by tests/js's playwright-core)
+  chromium
 )
 
 missing=()
