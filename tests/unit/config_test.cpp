@@ -512,5 +512,70 @@ TEST(ConfigOwnValidation, FailAndWhereLocateTheCallersMessages) {
                "v.yaml:1: wheels: expected four wheels, got a sequence of 2 elements");
 }
 
+
+TEST(ConfigLoad, ADeviceIsRefusedInsteadOfReadForever) {
+  // `vehicle: /dev/zero` once meant a service that never finished starting.
+  EXPECT_STREQ(error_of([] { Node::load_file("/dev/zero"); }).what(),
+               "/dev/zero: is not a regular file, so not a configuration file");
+}
+
+// ---- ranges and the rules a reader asked for ------------------------------
+
+TEST(ConfigRanges, NumbersInRangeMessagesArePlainDigits) {
+  const Node root = Node::parse("timeout_ms: 1e308\nsmall: 0.0000001\n", "r.yaml");
+  EXPECT_STREQ(error_of([&] { root.get<double>("timeout_ms", in_range(10.0, 2000.0)); }).what(),
+               "r.yaml:1: timeout_ms: expected a number in [10, 2000], got '1e308'");
+  EXPECT_STREQ(error_of([&] { root.get<double>("small", in_range(1e-6, 1e10)); }).what(),
+               "r.yaml:2: small: expected a number in [0.000001, 10000000000], got '0.0000001'");
+  // Too long for plain digits: an exponent.
+  EXPECT_STREQ(error_of([&] { root.get<double>("timeout_ms", in_range(0.0, 1e300)); }).what(),
+               "r.yaml:1: timeout_ms: expected a number in [0, 1e+300], got '1e308'");
+}
+
+TEST(ConfigRanges, MagnitudeInRangeKeepsTheSignAndRefusesZero) {
+  const Node root = Node::parse("a: -0.5\nb: 0\nc: 2e7\n", "m.yaml");
+  EXPECT_EQ(root.get<double>("a", magnitude_in_range(1e-6, 1e6)), -0.5);
+  EXPECT_STREQ(error_of([&] { root.get<double>("b", magnitude_in_range(1e-6, 1e6)); }).what(),
+               "m.yaml:2: b: expected a number with magnitude in [0.000001, 1000000], got '0'");
+  EXPECT_STREQ(error_of([&] { root.get<double>("c", magnitude_in_range(1e-6, 1e6)); }).what(),
+               "m.yaml:3: c: expected a number with magnitude in [0.000001, 1000000], got '2e7'");
+}
+
+TEST(ConfigRanges, InRangeOrInfTakesPlusInfinityOnly) {
+  const Node root = Node::parse("off: .inf\nneg: -.inf\nnan: .nan\nbig: 1e9\nok: 60\n", "i.yaml");
+  const auto c = in_range_or_inf(0.001, 100000.0);
+  EXPECT_EQ(root.get<double>("off", c), std::numeric_limits<double>::infinity());
+  EXPECT_EQ(root.get<double>("ok", c), 60.0);
+  for (const char* key : {"neg", "nan", "big"}) {
+    EXPECT_NE(std::string(error_of([&] { root.get<double>(key, c); }).what())
+                  .find("expected a number in [0.001, 100000] or .inf"),
+              std::string::npos)
+        << key;
+  }
+}
+
+TEST(ConfigRules, EveryTypedReadIsRecordedOncePresentOrNot) {
+  const Node root = Node::parse("a: 1\nwheels:\n  - {r: 0.2}\n  - {r: 0.3}\nv: [1, 2]\n", "rules.yaml");
+  root.get<double>("a", in_range(0.0, 5.0));
+  root.get_or<int>("missing", 3, in_range(1, 9));
+  (void)root.find<double>("absent");
+  for (const Node& w : root.at("wheels").items()) w.get<double>("r", in_range(0.02, 1.0));
+  (void)root.get<std::vector<int>>("v", in_range(0, 10));
+  (void)root.get_or<std::vector<double>>("none", {}, in_range(-1.0, 1.0));
+  std::vector<std::pair<std::string, std::string>> got;
+  for (const Rule& r : root.rules()) got.emplace_back(r.path, r.expected);
+  const std::vector<std::pair<std::string, std::string>> want = {
+      {"a", "a number in [0, 5]"},
+      {"missing", "an integer in [1, 9]"},
+      {"absent", "a number"},
+      {"wheels[].r", "a number in [0.02, 1]"},  // both elements: one rule
+      {"v", "a sequence"},
+      {"v[]", "an integer in [0, 10]"},
+      {"none", "a sequence"},
+      {"none[]", "a number in [-1, 1]"},
+  };
+  EXPECT_EQ(got, want);
+}
+
 }  // namespace
 }  // namespace chassis::config

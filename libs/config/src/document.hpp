@@ -2,8 +2,12 @@
 // the usage tracking. Private to the library.
 #pragma once
 
+#include <set>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include "chassis/config/config.hpp"
 
 namespace chassis::config::detail {
 
@@ -29,8 +33,15 @@ struct Entry {
 };
 
 struct Document {
+  Document();
+  ~Document();  // hands its rules to collect_rules()' collection when that is on
+  Document(const Document&) = delete;
+  Document& operator=(const Document&) = delete;
+
   std::string name;  // the file, as messages name it
   Value root;
+  std::vector<Rule> rules;  // what readers asked for (Node::rules), in first-asked order
+  std::set<std::pair<std::string, std::string>> rules_seen;
 };
 
 }  // namespace chassis::config::detail

@@ -5,6 +5,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cerrno>
+#include <cstdint>
+#include <filesystem>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -24,6 +26,9 @@ using detail::Value;
 // Configuration is never this deep; a recursive alias (`a: &x [*x]`, which
 // yaml-cpp accepts) is, and would otherwise recurse until the stack ends.
 constexpr int kMaxDepth = 64;
+
+// The largest configuration file read; the shipped ones are a few KiB.
+constexpr std::uintmax_t kMaxFileBytes = std::uintmax_t{16} << 20;
 
 int line_of(const YAML::Mark& mark) { return mark.is_null() ? 0 : mark.line + 1; }
 
@@ -161,6 +166,16 @@ Node Node::load_file(const std::filesystem::path& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
     throw Error(name, 0, 0, "", "is a directory, not a configuration file");
+  }
+  // A device or a pipe (`vehicle: /dev/zero`) would never end, or block:
+  // only regular files, and of a size configuration has.
+  const auto status = std::filesystem::status(path, ec);
+  if (!ec && !std::filesystem::is_regular_file(status)) {
+    throw Error(name, 0, 0, "", "is not a regular file, so not a configuration file");
+  }
+  if (!ec && std::filesystem::file_size(path, ec) > kMaxFileBytes && !ec) {
+    throw Error(name, 0, 0, "", "is larger than " + std::to_string(kMaxFileBytes >> 20) +
+                                    " MiB: not a configuration file");
   }
   const std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"), &std::fclose);
   if (!file) {

@@ -4,9 +4,13 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstdint>
 #include <limits>
+#include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -24,9 +28,14 @@ namespace detail {
 
 std::string format_number(long long v) { return std::to_string(v); }
 std::string format_number(unsigned long long v) { return std::to_string(v); }
+// The shortest form that reads back as the same double, in plain digits when
+// that stays short (1000000 and 0.000001, not 1e+06 and 1e-06: ranges are
+// read by people, in messages and in the READMEs' tables), else with an exponent.
 std::string format_number(double v) {
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, v);  // shortest round-trip form
+  char buffer[400];
+  auto result = std::to_chars(buffer, buffer + sizeof buffer, v, std::chars_format::fixed);
+  if (result.ec == std::errc{} && result.ptr - buffer <= 12) return std::string(buffer, result.ptr);
+  result = std::to_chars(buffer, buffer + sizeof buffer, v);
   return std::string(buffer, result.ptr);
 }
 
@@ -360,6 +369,112 @@ void Node::check_all_used() const {
 }
 
 void Node::mark_used() const { mark_subtree_used(*value_); }
+
+void Node::record(std::string_view key, std::string expected) const {
+  std::string path = key.empty() ? path_ : child_path(path_, key);
+  // wheels[2].radius_m -> wheels[].radius_m: one rule for every element.
+  std::string normal;
+  normal.reserve(path.size());
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    normal += path[i];
+    if (path[i] == '[') {
+      while (i + 1 < path.size() && path[i + 1] != ']') ++i;
+    }
+  }
+  if (!doc_->rules_seen.emplace(normal, expected).second) return;
+  doc_->rules.push_back({std::move(normal), std::move(expected)});
+}
+
+std::vector<Rule> Node::rules() const { return doc_->rules; }
+
+// ---- the process-wide collection of rules ---------------------------------
+
+namespace {
+
+struct Collection {
+  std::mutex mutex;
+  bool on = false;
+  std::vector<FileRules> done;                  // documents gone
+  std::set<const detail::Document*> alive;     // documents that will add theirs
+};
+
+void write_rules_at_exit();
+
+// CHASSIS_CONFIG_RULES=FILE: collect from the start, and write what was
+// collected to FILE when the program exits (libs/config/README.md).
+Collection& collection() {
+  static Collection c;
+  // After c exists, so that the handler runs before c is destroyed.
+  static const bool from_environment = [] {
+    const char* file = std::getenv("CHASSIS_CONFIG_RULES");
+    if (file == nullptr || *file == '\0') return false;
+    c.on = true;
+    std::atexit(write_rules_at_exit);
+    return true;
+  }();
+  (void)from_environment;
+  return c;
+}
+
+void merge(std::vector<FileRules>& into, const std::string& file, const std::vector<Rule>& rules) {
+  auto it = std::find_if(into.begin(), into.end(), [&](const FileRules& f) { return f.file == file; });
+  if (it == into.end()) it = into.insert(into.end(), FileRules{file, {}});
+  for (const Rule& r : rules) {
+    const bool known = std::any_of(it->rules.begin(), it->rules.end(),
+                                   [&](const Rule& k) { return k.path == r.path && k.expected == r.expected; });
+    if (!known) it->rules.push_back(r);
+  }
+}
+
+}  // namespace
+
+namespace detail {
+
+Document::Document() {
+  auto& c = collection();
+  std::lock_guard lock(c.mutex);
+  if (c.on) c.alive.insert(this);
+}
+
+Document::~Document() {
+  auto& c = collection();
+  std::lock_guard lock(c.mutex);
+  if (c.alive.erase(this) > 0 && !rules.empty()) merge(c.done, name, rules);
+}
+
+}  // namespace detail
+
+void collect_rules(bool on) {
+  auto& c = collection();
+  std::lock_guard lock(c.mutex);
+  c.on = on;
+  if (!on) c.alive.clear();
+}
+
+namespace {
+
+// One line per rule: file, path, expected, tab-separated.
+void write_rules_at_exit() {
+  const char* file = std::getenv("CHASSIS_CONFIG_RULES");
+  if (file == nullptr) return;
+  std::FILE* out = std::fopen(file, "w");
+  if (out == nullptr) return;
+  for (const FileRules& f : collected_rules()) {
+    for (const Rule& r : f.rules) std::fprintf(out, "%s\t%s\t%s\n", f.file.c_str(), r.path.c_str(), r.expected.c_str());
+  }
+  std::fclose(out);
+}
+
+}  // namespace
+
+std::vector<FileRules> collected_rules() {
+  auto& c = collection();
+  std::lock_guard lock(c.mutex);
+  std::vector<FileRules> out = std::move(c.done);
+  c.done.clear();
+  for (const detail::Document* d : c.alive) merge(out, d->name, d->rules);
+  return out;
+}
 
 std::size_t Node::choose(const std::vector<std::string_view>& names) const {
   if (value_->kind == Kind::scalar) {

@@ -21,6 +21,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <initializer_list>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -82,6 +83,29 @@ concept ConstraintFor = ConstraintOn<C, T> ||
 template <class E>
 using Choices = std::initializer_list<std::pair<std::string_view, E>>;
 
+// What a reader asked of one key: recorded for every typed read (as, get,
+// get_or, find, whether the key is present or not), so that a test can hold
+// the documentation of a configuration file against what its reader accepts.
+//   {"limits.vx.accel_mps2", "a number in [0.01, 10]"}, {"wheels[].radius_m", ...}
+// Sequence indexes are written [] (every element obeys the same rule).
+struct Rule {
+  std::string path;
+  std::string expected;  // the type's noun and its constraint, as an error message would say it
+};
+
+// Every document's rules, process-wide, for tools and tests that check the
+// documentation of all the files a program reads (nested ones included: a
+// vehicle file named by a service's configuration). Off by default; while on,
+// each document adds its rules when its last Node goes, and
+// collected_rules() adds those of documents still alive.
+struct FileRules {
+  std::string file;  // as messages name it
+  std::vector<Rule> rules;
+};
+void collect_rules(bool on);
+// What was collected since collect_rules(true), one entry per file, then cleared.
+std::vector<FileRules> collected_rules();
+
 class Node {
  public:
   static Node load_file(const std::filesystem::path& path);
@@ -130,6 +154,10 @@ class Node {
   // Marks this subtree read: for a section that another component validates.
   void mark_used() const;
 
+  // Every rule the readers of this document have asked for so far, in the
+  // order first asked, each (path, expected) once. For documentation checks.
+  std::vector<Rule> rules() const;
+
   const std::string& file() const;
   int line() const;                  // 1-based
   const std::string& path() const;  // "services.fuzzy_pid.rate_hz", "wheels[2]"; "" at the root
@@ -147,6 +175,12 @@ class Node {
   template <class T> T scalar(std::string_view expected, bool allow_nonfinite) const;
   std::size_t choose(const std::vector<std::string_view>& names) const;
   detail::Value* lookup(std::string_view key, bool mark_used) const;
+  // Records a rule for this node's path (key empty) or for a child key.
+  void record(std::string_view key, std::string expected) const;
+  // The rules of a read of key `key` that is absent (get_or, find), so that
+  // defaults are documented as much as the values a file states.
+  template <class T> void record_absent(std::string_view key) const;
+  template <class T, class C> void record_absent(std::string_view key, const C& constraint) const;
 
   std::shared_ptr<detail::Document> doc_;
   detail::Value* value_;  // owned by doc_
@@ -210,6 +244,38 @@ struct InRange {
 };
 template <detail::Number N>
 InRange<N> in_range(N lo, N hi) { return {lo, hi}; }
+
+// A quantity whose sign is a direction but whose size must be plausible: a
+// scale of -0.1 rpm per count is as valid as +0.1, zero and 1e300 are not.
+// Inclusive on both ends, 0 < lo <= hi.
+struct MagnitudeInRange {
+  double lo, hi;
+  template <detail::Number T> bool operator()(T v) const {
+    const double m = v < T{0} ? -static_cast<double>(v) : static_cast<double>(v);
+    return !(m < lo) && !(hi < m);
+  }
+  std::string describe(std::string_view noun) const {
+    return std::string(noun) + " with magnitude in [" + detail::format_number(lo) + ", " + detail::format_number(hi) +
+           "]";
+  }
+};
+inline MagnitudeInRange magnitude_in_range(double lo, double hi) { return {lo, hi}; }
+
+// A range, or .inf for "no limit" (a rate limit that is off). NaN and -.inf
+// are refused like any out-of-range number.
+template <std::floating_point N>
+struct InRangeOrInf {
+  static constexpr bool allows_nonfinite = true;
+  N lo, hi;
+  template <std::floating_point T> bool operator()(T v) const {
+    return v == std::numeric_limits<T>::infinity() || (v >= lo && v <= hi);  // NaN: neither
+  }
+  std::string describe(std::string_view noun) const {
+    return std::string(noun) + " in [" + detail::format_number(lo) + ", " + detail::format_number(hi) + "] or .inf";
+  }
+};
+template <std::floating_point N>
+InRangeOrInf<N> in_range_or_inf(N lo, N hi) { return {lo, hi}; }
 
 template <class V>
 struct OneOf {

@@ -86,6 +86,7 @@ struct Decode<std::array<T, N>> {
 template <class T>
 T Node::as() const {
   static_assert(!std::is_same_v<T, char>, "char is ambiguous: read an int8_t/uint8_t or a std::string");
+  record({}, detail::noun<T>());
   if constexpr (detail::is_builtin_scalar<T>) {
     return scalar<T>(detail::noun<T>(), false);
   } else {
@@ -97,6 +98,7 @@ template <class T, ConstraintFor<T> C>
 T Node::as(const C& constraint) const {
   if constexpr (ConstraintOn<C, T>) {
     const std::string expected = constraint.describe(detail::noun<T>());
+    record({}, expected);
     T value = [&] {
       if constexpr (detail::is_builtin_scalar<T>) {
         return scalar<T>(expected, detail::allows_nonfinite<C>());
@@ -107,9 +109,25 @@ T Node::as(const C& constraint) const {
     if (!constraint(std::as_const(value))) fail_expected(expected);
     return value;
   } else {
+    record({}, detail::noun<T>());
     return Decode<T>::from_items(*this, [&](const Node& item) {
       return item.as<typename T::value_type>(constraint);
     });
+  }
+}
+
+template <class T>
+void Node::record_absent(std::string_view key) const {
+  record(key, detail::noun<T>());
+}
+
+template <class T, class C>
+void Node::record_absent(std::string_view key, const C& constraint) const {
+  if constexpr (ConstraintOn<C, T>) {
+    record(key, constraint.describe(detail::noun<T>()));
+  } else {
+    record(key, detail::noun<T>());
+    record(std::string(key) + "[]", constraint.describe(detail::noun<typename T::value_type>()));
   }
 }
 
@@ -126,24 +144,28 @@ T Node::get(std::string_view key, const C& constraint) const {
 template <class T>
 T Node::get_or(std::string_view key, std::type_identity_t<T> fallback) const {
   if (auto node = child(key)) return node->as<T>();
+  record_absent<T>(key);
   return fallback;
 }
 
 template <class T, ConstraintFor<T> C>
 T Node::get_or(std::string_view key, std::type_identity_t<T> fallback, const C& constraint) const {
   if (auto node = child(key)) return node->as<T>(constraint);
+  record_absent<T>(key, constraint);
   return fallback;
 }
 
 template <class T>
 std::optional<T> Node::find(std::string_view key) const {
   if (auto node = child(key)) return node->as<T>();
+  record_absent<T>(key);
   return std::nullopt;
 }
 
 template <class T, ConstraintFor<T> C>
 std::optional<T> Node::find(std::string_view key, const C& constraint) const {
   if (auto node = child(key)) return node->as<T>(constraint);
+  record_absent<T>(key, constraint);
   return std::nullopt;
 }
 
