@@ -46,13 +46,13 @@ GatewayConfig load_config(const config::Node& root,
   c.max_bus_load = root.get_or<double>("max_bus_load_pct", 70, config::in_range(1.0, 100.0)) / 100.0;
   const config::Node rate = root.at("rate_hz");
   c.rate_hz = root.get<double>("rate_hz", config::in_range(1.0, 1000.0));
-  c.sync_period_ns = ms_to_ns(root.get_or<double>("sync_period_ms", 1000.0 / c.rate_hz, config::non_negative));
-  c.command_timeout_ns = ms_to_ns(root.get_or<double>("command_timeout_ms", 100, config::positive));
-  c.rearm_speed_radps = root.get_or<double>("rearm_speed_radps", 0.05, config::non_negative);
+  c.sync_period_ns = ms_to_ns(root.get_or<double>("sync_period_ms", 1000.0 / c.rate_hz, config::in_range(0.0, 1000.0)));
+  c.command_timeout_ns = ms_to_ns(root.get_or<double>("command_timeout_ms", 100, config::in_range(1.0, 2000.0)));
+  c.rearm_speed_radps = root.get_or<double>("rearm_speed_radps", 0.05, config::in_range(0.0, 5.0));
   c.priority = root.get_or<int>("priority", 0, config::in_range(0, 99));
   if (auto m = root.child("master_heartbeat")) {
     c.master_node = m->get<canopen::NodeId>("node_id", config::in_range<canopen::NodeId>(1, canopen::kMaxNodeId));
-    c.master_heartbeat_ns = ms_to_ns(m->get<double>("period_ms", config::positive));
+    c.master_heartbeat_ns = ms_to_ns(m->get<double>("period_ms", config::in_range(1.0, 65'535.0)));
   }
   c.timeout_scale = root.get_or<double>("timeout_scale", 1.0, config::in_range(1.0, 20.0));
   const config::Node drives = root.at("drives");

@@ -19,13 +19,13 @@ bool finite(double v) { return std::isfinite(v); }
 Limits read_limits(const config::Node& cfg, double max_wheel_speed_radps) {
   const auto lim = cfg.at("limits");
   Limits limits;
-  limits.max_speed_mps = lim.get<double>("max_speed_mps", config::positive);
-  limits.max_yaw_rate_radps = lim.get<double>("max_yaw_rate_radps", config::positive);
-  limits.max_accel_mps2 = lim.get<double>("max_accel_mps2", config::positive);
-  limits.max_yaw_accel_radps2 = lim.get<double>("max_yaw_accel_radps2", config::positive);
+  limits.max_speed_mps = lim.get<double>("max_speed_mps", config::in_range(0.01, 5.0));
+  limits.max_yaw_rate_radps = lim.get<double>("max_yaw_rate_radps", config::in_range(0.01, 5.0));
+  limits.max_accel_mps2 = lim.get<double>("max_accel_mps2", config::in_range(0.01, 10.0));
+  limits.max_yaw_accel_radps2 = lim.get<double>("max_yaw_accel_radps2", config::in_range(0.01, 20.0));
   limits.max_wheel_speed_radps = max_wheel_speed_radps;
-  limits.max_wheel_speed_measured_radps = lim.get<double>("max_wheel_speed_measured_radps", config::positive);
-  limits.max_odometry_gap_s = cfg.get_or<double>("max_odometry_gap_ms", 200.0, config::positive) * 1e-3;
+  limits.max_wheel_speed_measured_radps = lim.get<double>("max_wheel_speed_measured_radps", config::in_range(0.1, 400.0));
+  limits.max_odometry_gap_s = cfg.get_or<double>("max_odometry_gap_ms", 200.0, config::in_range(1.0, 2000.0)) * 1e-3;
   return limits;
 }
 

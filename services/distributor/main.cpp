@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
         cs::config::Node::load_file(s.resolve_path(cfg.get<std::string>("vehicle"))));
     const auto limits = cs::distributor::read_limits(cfg, vehicle.max_wheel_speed_radps);
     const auto setpoint_timeout_ns =
-        static_cast<std::int64_t>(cfg.get_or<double>("setpoint_timeout_ms", 250.0, cs::config::positive) * 1e6);
+        static_cast<std::int64_t>(cfg.get_or<double>("setpoint_timeout_ms", 250.0, cs::config::in_range(10.0, 2000.0)) * 1e6);
     s.finish_config();
 
     cs::distributor::Distributor d(cs::kinematics::Kinematics(vehicle.geometry), limits);

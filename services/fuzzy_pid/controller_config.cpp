@@ -26,8 +26,8 @@ ControllerConfig read_controller_config(const config::Node& cfg,
     cc.body = {wheel, wheel, wheel};  // outer loop off: never stepped, but built from valid parameters
   }
   cc.feedforward = cfg.get_or<bool>("feedforward", true);
-  cc.measurement_filter_s = cfg.get_or<double>("measurement_filter_ms", 0.0, config::non_negative) * 1e-3;
-  cc.accel_feedforward_s = cfg.get_or<double>("accel_feedforward_ms", 0.0, config::non_negative) * 1e-3;
+  cc.measurement_filter_s = cfg.get_or<double>("measurement_filter_ms", 0.0, config::in_range(0.0, 1000.0)) * 1e-3;
+  cc.accel_feedforward_s = cfg.get_or<double>("accel_feedforward_ms", 0.0, config::in_range(0.0, 1000.0)) * 1e-3;
   cc.target_extrapolation_s =
       cfg.get_or<double>("target_extrapolation_ms", 0.0, config::in_range(0.0, 1000.0)) * 1e-3;
   cc.measurement_delay_s = cfg.get_or<double>("measurement_delay_ms", 0.0, config::in_range(0.0, 1000.0)) * 1e-3;
@@ -35,14 +35,14 @@ ControllerConfig read_controller_config(const config::Node& cfg,
   cc.max_wheel_speed_radps = max_wheel_speed_radps;
   const auto timeouts = cfg.at("timeouts");
   cc.targets_timeout_ns =
-      static_cast<std::int64_t>(timeouts.get<double>("wheel_targets_ms", config::positive) * 1e6);
-  cc.state_timeout_ns = static_cast<std::int64_t>(timeouts.get<double>("wheel_state_ms", config::positive) * 1e6);
-  cc.stale_decel_radps2 = cfg.get<double>("stale_decel_radps2", config::positive);
+      static_cast<std::int64_t>(timeouts.get<double>("wheel_targets_ms", config::in_range(5.0, 2000.0)) * 1e6);
+  cc.state_timeout_ns = static_cast<std::int64_t>(timeouts.get<double>("wheel_state_ms", config::in_range(5.0, 2000.0)) * 1e6);
+  cc.stale_decel_radps2 = cfg.get<double>("stale_decel_radps2", config::in_range(0.1, 100.0));
   const auto command = cfg.at("command");
   cc.command_mode = command.get_enum<msg::CommandMode>(
       "mode", {{"speed", msg::CommandMode::Speed}, {"throttle", msg::CommandMode::Throttle}});
   cc.throttle_full_scale_radps = command.get_or<double>("throttle_full_scale_radps", max_wheel_speed_radps,
-                                                        config::positive);
+                                                        config::in_range(0.1, 200.0));
   return cc;
 }
 

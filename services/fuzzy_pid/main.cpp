@@ -142,7 +142,7 @@ int main(int argc, char** argv) {
     const auto loop_cfg = cfg.at("loop");
     LoopConfig lc{loop_cfg.get<double>("rate_hz", cs::config::in_range(1.0, 5000.0)),
                   rt_priority(loop_cfg.get_or<int>("priority", 0, cs::config::in_range(0, 99))),
-                  loop_cfg.get_or<std::vector<int>>("cpus", {}, cs::config::non_negative)};
+                  loop_cfg.get_or<std::vector<int>>("cpus", {}, cs::config::in_range(0, 1023))};
     const int state_every = cfg.get_or<int>("controller_state_every", 1, cs::config::in_range(1, 1000));
     cs::fuzzy_pid::TargetsLostLatch::Config latch_config;
     latch_config.enabled = cfg.get_or<bool>("latch_on_targets_lost", true);

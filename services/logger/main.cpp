@@ -14,6 +14,7 @@
 #include "chassis/mcap/mcap.hpp"
 #include "chassis/service/service.hpp"
 #include "inspect.hpp"
+#include "options.hpp"
 #include "recorder.hpp"
 #include "replayer.hpp"
 
@@ -154,9 +155,6 @@ struct ServiceArgv {
   char** argv() { return ptrs.data(); }
 };
 
-const cs::config::Choices<cs::mcap::Compression> kCompressions = {
-    {"zstd", cs::mcap::Compression::Zstd}, {"lz4", cs::mcap::Compression::Lz4}, {"none", cs::mcap::Compression::None}};
-
 int record(int argc, char** argv) {
   const Args a = parse(argc, argv, 2,
                        {"--output", "--topics", "--exclude", "--compression", "--compression-level", "--chunk-interval-ms",
@@ -165,28 +163,7 @@ int record(int argc, char** argv) {
   if (!a.positional.empty()) throw Usage{"record takes no file arguments ('" + a.positional[0] + "'); use --output"};
   ServiceArgv sa(argv[0], a.service_argv);
   return cs::service::run(sa.argc(), sa.argv(), "logger", "records every topic to MCAP", [&](cs::service::Service& s) {
-    const auto& cfg = s.config();
-    lg::RecordOptions o;
-    o.output = s.resolve_path(cfg.get_or<std::string>("output", ".")).string();
-    o.filter.include = cfg.get_or<std::vector<std::string>>("topics", {});
-    o.filter.exclude = cfg.get_or<std::vector<std::string>>("exclude", {});
-    o.writer.compression = cfg.get_enum_or<cs::mcap::Compression>("compression", cs::mcap::Compression::Zstd, kCompressions);
-    o.writer.compression_level = cfg.get_or<int>("compression_level", 1, cs::config::in_range(0, 22));
-    o.writer.chunk_interval_ns =
-        static_cast<std::int64_t>(cfg.get_or<double>("chunk_interval_ms", 1000.0, cs::config::positive) * 1e6);
-    o.writer.chunk_size_bytes =
-        static_cast<std::uint64_t>(cfg.get_or<double>("chunk_size_kib", 1024.0, cs::config::positive) * 1024.0);
-    o.split_size_bytes =
-        static_cast<std::uint64_t>(cfg.get_or<double>("split_size_mib", 0.0, cs::config::non_negative) * 1048576.0);
-    o.split_duration_ns =
-        static_cast<std::int64_t>(cfg.get_or<double>("split_duration_s", 0.0, cs::config::non_negative) * 1e9);
-    o.start_paused = cfg.get_or<bool>("start_paused", false);
-    o.window_s = cfg.get_or<double>("window_s", 10.0, cs::config::positive);
-    o.reader_depth = cfg.get_or<std::int32_t>("reader_depth", 128, cs::config::in_range(1, 100000));
-    o.max_queue_bytes =
-        static_cast<std::uint64_t>(cfg.get_or<double>("max_queue_mib", 256.0, cs::config::positive) * 1048576.0);
-    o.status_interval = std::chrono::milliseconds(cfg.get_or<int>("status_interval_ms", 1000, cs::config::positive));
-    o.progress = cfg.get_or<bool>("progress", true);
+    lg::RecordOptions o = lg::read_record_options(s.config(), [&](const std::string& p) { return s.resolve_path(p); });
     s.finish_config();
     // The command line overrides the file.
     if (auto v = a.last("--output")) o.output = *v;
@@ -227,25 +204,7 @@ int replay(int argc, char** argv) {
                        {"--loop", "--paused", "--no-keyboard", "--quiet"});
   ServiceArgv sa(argv[0], a.service_argv);
   return cs::service::run(sa.argc(), sa.argv(), "logger", "replays MCAP recordings", [&](cs::service::Service& s) {
-    const auto& cfg = s.config();
-    lg::ReplayOptions o;
-    if (cfg.has("file")) o.files.push_back(s.resolve_path(cfg.get<std::string>("file")).string());
-    for (const auto& f : cfg.get_or<std::vector<std::string>>("files", {})) o.files.push_back(s.resolve_path(f).string());
-    o.filter.include = cfg.get_or<std::vector<std::string>>("topics", {});
-    o.filter.exclude = cfg.get_or<std::vector<std::string>>("exclude", {});
-    if (auto m = cfg.child("remap")) {
-      for (const auto& [from, to] : m->entries()) o.remap[from] = to.as<std::string>();
-    }
-    o.rate = cfg.get_or<double>("rate", 1.0, cs::config::positive);
-    o.start_offset_s = cfg.get_or<double>("start_offset_s", 0.0, cs::config::non_negative);
-    o.duration_s = cfg.get_or<double>("duration_s", 0.0, cs::config::non_negative);
-    o.loop = cfg.get_or<bool>("loop", false);
-    o.start_paused = cfg.get_or<bool>("start_paused", false);
-    o.keyboard = cfg.get_or<bool>("keyboard", true);
-    o.wait_for_readers_s = cfg.get_or<double>("wait_for_readers_s", 0.0, cs::config::non_negative);
-    o.delay_s = cfg.get_or<double>("delay_s", 0.0, cs::config::non_negative);
-    o.linger_s = cfg.get_or<double>("linger_s", 0.5, cs::config::non_negative);
-    o.progress = cfg.get_or<bool>("progress", true);
+    lg::ReplayOptions o = lg::read_replay_options(s.config(), [&](const std::string& p) { return s.resolve_path(p); });
     s.finish_config();
     if (!a.positional.empty()) o.files = a.positional;
     if (a.values.contains("--topics")) o.filter.include = list(a, "--topics");

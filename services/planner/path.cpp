@@ -141,6 +141,11 @@ std::vector<PathSample> PathBuilder::finish() const {
 
 namespace {
 
+// Plausible ranges, argued in deploy/scenarios/README.md: a path of a
+// facility, sampled every kSpacing_m (a kilometre is 50 000 samples).
+constexpr config::InRange<double> kLength{0.01, 1000.0};
+constexpr config::InRange<double> kCoordinate{-1000.0, 1000.0};
+
 void add_segment(PathBuilder& b, const config::Node& seg) {
   if (!seg.is_map()) seg.fail_expected("a mapping with one of line, arc, sine, waypoints");
   const auto entries = seg.entries();
@@ -150,20 +155,21 @@ void add_segment(PathBuilder& b, const config::Node& seg) {
   const auto& [kind, n] = entries.front();
   try {
     if (kind == "line") {
-      b.line(n.get<double>("length_m", config::positive));
+      b.line(n.get<double>("length_m", kLength));
     } else if (kind == "arc") {
-      const double r = n.get<double>("radius_m", config::positive);
-      const double a = n.get<double>("angle_deg", config::satisfies("non-zero", [](double v) { return v != 0; }));
+      const double r = n.get<double>("radius_m", config::in_range(0.1, 1000.0));
+      const double a = n.get<double>("angle_deg", config::magnitude_in_range(0.1, 3600.0));
       b.arc(r, a * kDegToRad);
     } else if (kind == "sine") {
-      const double amp = n.get<double>("amplitude_m");
-      const double wl = n.get<double>("wavelength_m", config::positive);
-      const double len = n.get<double>("length_m", config::positive);
-      const double ph = n.get_or<double>("phase_deg", 0.0);
+      const double amp = n.get<double>("amplitude_m", config::in_range(-100.0, 100.0));
+      const double wl = n.get<double>("wavelength_m", config::in_range(0.5, 1000.0));
+      const double len = n.get<double>("length_m", kLength);
+      const double ph = n.get_or<double>("phase_deg", 0.0, config::in_range(-360.0, 360.0));
       b.sine(amp, wl, len, ph * kDegToRad);
     } else if (kind == "waypoints") {
-      const auto pts = n.get<std::vector<std::array<double, 2>>>("points_m");
-      b.waypoints(pts, n.get_or<double>("corner_radius_m", 0.0, config::non_negative));
+      std::vector<std::array<double, 2>> pts;
+      for (const auto& q : n.at("points_m").items()) pts.push_back(q.as<std::array<double, 2>>(kCoordinate));
+      b.waypoints(pts, n.get_or<double>("corner_radius_m", 0.0, config::in_range(0.0, 100.0)));
     } else {
       seg.fail("unknown segment '" + kind + "': expected line, arc, sine or waypoints");
     }
@@ -184,10 +190,10 @@ std::map<std::string, PathSpec> load_paths(const config::Node& root) {
     if (name.empty() || name.size() > 31) node.fail("a path name has 1 to 31 characters");
     PathSpec p;
     p.name = name;
-    p.speed_mps = node.get<double>("speed_mps", config::positive);
+    p.speed_mps = node.get<double>("speed_mps", config::in_range(0.01, 5.0));
     p.heading = node.get_enum_or<HeadingMode>("heading", HeadingMode::Tangent,
                                               {{"tangent", HeadingMode::Tangent}, {"held", HeadingMode::Held}});
-    p.heading_offset_rad = node.get_or<double>("heading_offset_deg", 0.0) * kDegToRad;
+    p.heading_offset_rad = node.get_or<double>("heading_offset_deg", 0.0, config::in_range(-180.0, 180.0)) * kDegToRad;
     p.anchor = node.get_enum_or<Anchor>("anchor", Anchor::StartPose,
                                         {{"start_pose", Anchor::StartPose}, {"odometry", Anchor::OdometryFrame}});
     p.align = node.get_enum_or<Alignment>("align", Alignment::Axis,

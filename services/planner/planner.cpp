@@ -16,20 +16,28 @@ std::string format(const char* f, auto... args) {
   return buf;
 }
 
-AxisLimits read_axis(const Node& n, const char* unit_v, const char* unit_a, const char* unit_j) {
+// Plausible ranges, argued in README.md ("Configuration").
+struct AxisRanges {
+  config::InRange<double> speed, accel, jerk;
+};
+constexpr AxisRanges kLinear{{0.01, 5.0}, {0.01, 10.0}, {0.01, 100.0}};
+constexpr AxisRanges kYaw{{0.01, 5.0}, {0.01, 20.0}, {0.01, 200.0}};
+
+AxisLimits read_axis(const Node& n, const char* unit_v, const char* unit_a, const char* unit_j, const AxisRanges& r) {
   AxisLimits l;
-  l.speed = n.get<double>(std::string("speed_") + unit_v, config::positive);
-  l.accel = n.get<double>(std::string("accel_") + unit_a, config::positive);
-  l.decel = n.get<double>(std::string("decel_") + unit_a, config::positive);
-  l.jerk = n.get<double>(std::string("jerk_") + unit_j, config::positive);
+  l.speed = n.get<double>(std::string("speed_") + unit_v, r.speed);
+  l.accel = n.get<double>(std::string("accel_") + unit_a, r.accel);
+  l.decel = n.get<double>(std::string("decel_") + unit_a, r.accel);
+  l.jerk = n.get<double>(std::string("jerk_") + unit_j, r.jerk);
   return l;
 }
 
 StickScale read_scale(const Node& n, const PlannerConfig& c) {
   StickScale s;
-  s.vx_mps = n.get<double>("vx_mps", config::non_negative);
-  s.vy_mps = n.get<double>("vy_mps", config::non_negative);
-  s.wz_radps = n.get<double>("wz_radps", config::non_negative);
+  // Bounded by the axis limits below; the range only keeps absurd numbers out of the message.
+  s.vx_mps = n.get<double>("vx_mps", config::in_range(0.0, 5.0));
+  s.vy_mps = n.get<double>("vy_mps", config::in_range(0.0, 5.0));
+  s.wz_radps = n.get<double>("wz_radps", config::in_range(0.0, 5.0));
   // Full stick must be reachable, or part of the stick's travel does nothing.
   auto check = [&](const char* key, double v, double limit, const char* limit_key) {
     if (v > limit) n.at(key).fail(format("%.3f exceeds %s (%.3f)", v, limit_key, limit));
@@ -50,33 +58,33 @@ PlannerConfig read_config(const Node& cfg) {
   PlannerConfig c;
   c.rate_hz = cfg.get_or<double>("rate_hz", 50.0, config::in_range(1.0, 1000.0));
   if (auto in = cfg.child("input")) {
-    c.input_timeout_ns = ms_to_ns(in->get_or<double>("timeout_ms", 250.0, config::positive));
+    c.input_timeout_ns = ms_to_ns(in->get_or<double>("timeout_ms", 250.0, config::in_range(10.0, 2000.0)));
     c.require_deadman = in->get_or<bool>("require_deadman", true);
   }
-  c.odometry_timeout_ns = ms_to_ns(cfg.get_or<double>("odometry_timeout_ms", 200.0, config::positive));
+  c.odometry_timeout_ns = ms_to_ns(cfg.get_or<double>("odometry_timeout_ms", 200.0, config::in_range(10.0, 2000.0)));
   const Node lim = cfg.at("limits");
-  c.vx = read_axis(lim.at("vx"), "mps", "mps2", "mps3");
-  c.vy = read_axis(lim.at("vy"), "mps", "mps2", "mps3");
-  c.wz = read_axis(lim.at("wz"), "radps", "radps2", "radps3");
+  c.vx = read_axis(lim.at("vx"), "mps", "mps2", "mps3", kLinear);
+  c.vy = read_axis(lim.at("vy"), "mps", "mps2", "mps3", kLinear);
+  c.wz = read_axis(lim.at("wz"), "radps", "radps2", "radps3", kYaw);
   if (auto st = cfg.child("stop")) c.stop_jerk_limited = st->get_or<bool>("jerk_limited", false);
   const Node sticks = cfg.at("sticks");
   c.normal = read_scale(sticks.at("normal"), c);
   c.turbo = read_scale(sticks.at("turbo"), c);
   if (auto h = cfg.child("heading_hold")) {
-    c.heading_gain_per_s = h->get_or<double>("gain_per_s", c.heading_gain_per_s, config::non_negative);
-    c.heading_max_rate_radps = h->get_or<double>("max_rate_radps", c.heading_max_rate_radps, config::positive);
+    c.heading_gain_per_s = h->get_or<double>("gain_per_s", c.heading_gain_per_s, config::in_range(0.0, 20.0));
+    c.heading_max_rate_radps = h->get_or<double>("max_rate_radps", c.heading_max_rate_radps, config::in_range(0.001, 2.0));
   }
   if (auto l = cfg.child("line_hold")) {
-    c.line_gain_per_s = l->get_or<double>("gain_per_s", c.line_gain_per_s, config::non_negative);
-    c.line_max_correction_mps = l->get_or<double>("max_correction_mps", c.line_max_correction_mps, config::positive);
+    c.line_gain_per_s = l->get_or<double>("gain_per_s", c.line_gain_per_s, config::in_range(0.0, 20.0));
+    c.line_max_correction_mps = l->get_or<double>("max_correction_mps", c.line_max_correction_mps, config::in_range(0.001, 2.0));
   }
   if (auto p = cfg.child("path")) {
     auto& f = c.path;
-    f.lateral_gain_per_s = p->get_or<double>("lateral_gain_per_s", f.lateral_gain_per_s, config::non_negative);
-    f.heading_gain_per_s = p->get_or<double>("heading_gain_per_s", f.heading_gain_per_s, config::non_negative);
-    f.max_correction_mps = p->get_or<double>("max_correction_mps", f.max_correction_mps, config::positive);
-    f.max_lateral_accel_mps2 = p->get_or<double>("max_lateral_accel_mps2", 1.0, config::positive);
-    f.arrival_tolerance_m = p->get_or<double>("arrival_tolerance_m", f.arrival_tolerance_m, config::positive);
+    f.lateral_gain_per_s = p->get_or<double>("lateral_gain_per_s", f.lateral_gain_per_s, config::in_range(0.0, 20.0));
+    f.heading_gain_per_s = p->get_or<double>("heading_gain_per_s", f.heading_gain_per_s, config::in_range(0.0, 20.0));
+    f.max_correction_mps = p->get_or<double>("max_correction_mps", f.max_correction_mps, config::in_range(0.001, 2.0));
+    f.max_lateral_accel_mps2 = p->get_or<double>("max_lateral_accel_mps2", 1.0, config::in_range(0.01, 10.0));
+    f.arrival_tolerance_m = p->get_or<double>("arrival_tolerance_m", f.arrival_tolerance_m, config::in_range(0.001, 5.0));
   } else {
     c.path.max_lateral_accel_mps2 = 1.0;
   }

@@ -24,7 +24,7 @@ enum class Kind { Joystick, Keyboard, Scenario };
 std::unique_ptr<tp::Source> joystick(const cs::service::Service& s, const cs::config::Node& n) {
   auto mapping = tp::read_mapping(n);
   const auto interval_ns =
-      static_cast<std::int64_t>(n.get_or<double>("reconnect_interval_ms", 500.0, cs::config::positive) * 1e6);
+      static_cast<std::int64_t>(n.get_or<double>("reconnect_interval_ms", 500.0, cs::config::in_range(10.0, 60000.0)) * 1e6);
   const auto path = n.find<std::string>("device");
   const auto name = n.find<std::string>("device_name");
   const auto replay = n.child("replay");
@@ -35,7 +35,7 @@ std::unique_ptr<tp::Source> joystick(const cs::service::Service& s, const cs::co
     std::vector<std::string> files;
     for (const auto& f : replay->at("files").items()) files.push_back(s.resolve_path(f.as<std::string>()).string());
     if (files.empty()) replay->at("files").fail("a replay needs at least one recording");
-    const auto gap_ms = replay->get_or<std::int64_t>("gap_ms", 1000, cs::config::non_negative);
+    const auto gap_ms = replay->get_or<std::int64_t>("gap_ms", 1000, cs::config::in_range<std::int64_t>(0, 3'600'000));
     try {
       return std::make_unique<tp::JoystickSource>(tp::open_replay_device(files, gap_ms), std::move(mapping), interval_ns,
                                                   cs::msg::InputSource::Replay);
@@ -84,7 +84,7 @@ int main(int argc, char** argv) {
       const auto at_end = n->get_enum_or<tp::AtEnd>("at_end", tp::AtEnd::Exit,
                                                     {{"exit", tp::AtEnd::Exit}, {"hold", tp::AtEnd::Hold}, {"silence", tp::AtEnd::Silence}});
       wait_for_reader = n->get_or<bool>("wait_for_reader", true);
-      wait_timeout_ms = n->get_or<std::int64_t>("wait_timeout_ms", 30000, cs::config::positive);
+      wait_timeout_ms = n->get_or<std::int64_t>("wait_timeout_ms", 30000, cs::config::in_range<std::int64_t>(1, 3'600'000));
       auto doc = cs::config::Node::load_file(file);
       auto sc = tp::Scenario::load(doc, n->child("parameters"));
       doc.check_all_used();

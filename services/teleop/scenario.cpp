@@ -12,6 +12,9 @@ namespace chassis::teleop {
 namespace {
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
+// Plausible ranges, argued in deploy/scenarios/README.md.
+constexpr config::InRange<double> kParameter{-1e6, 1e6};
+constexpr config::InRange<double> kTime_s{0.0, 86400.0};
 
 const config::Choices<msg::DriveMode> kModes = {
     {"idle", msg::DriveMode::Idle},         {"omni", msg::DriveMode::Omni},     {"straight", msg::DriveMode::Straight},
@@ -47,7 +50,7 @@ Scenario Scenario::load(const config::Node& root, const std::optional<config::No
       if (!identifier(name) || name == "t" || name == "time" || name == "pi") {
         node.fail("a parameter name is an identifier other than t, time and pi");
       }
-      sc.parameters_[name] = node.as<double>();
+      sc.parameters_[name] = node.as<double>(kParameter);
     }
   }
   if (overrides) {
@@ -58,7 +61,7 @@ Scenario Scenario::load(const config::Node& root, const std::optional<config::No
         for (const auto& [k, v] : sc.parameters_) known += (known.empty() ? "" : ", ") + k;
         node.fail("the scenario has no parameter '" + name + "' (it declares: " + (known.empty() ? "none" : known) + ")");
       }
-      it->second = node.as<double>();
+      it->second = node.as<double>(kParameter);
     }
   }
   for (const auto& [k, v] : sc.parameters_) {
@@ -72,7 +75,7 @@ Scenario Scenario::load(const config::Node& root, const std::optional<config::No
   for (const auto& n : items) {
     ScenarioStep st;
     st.where = n.where();
-    st.at_s = n.get<double>("at_s", config::non_negative);
+    st.at_s = n.get<double>("at_s", kTime_s);
     if (sc.steps_.empty() && st.at_s != 0) n.at("at_s").fail("the first step starts at 0");
     if (!sc.steps_.empty() && !(st.at_s > sc.steps_.back().at_s)) {
       n.at("at_s").fail("steps must be in time order: this one starts no later than the one before");
@@ -97,7 +100,7 @@ Scenario Scenario::load(const config::Node& root, const std::optional<config::No
       st.channels = {channel({"vx_mps"}), channel({"vy_mps"}), channel({"wz_radps", "wz_degps"})};
     }
 
-    if (auto a = n.find<double>("oblique_angle_deg")) {
+    if (auto a = n.find<double>("oblique_angle_deg", config::in_range(-180.0, 180.0))) {
       if (st.mode != msg::DriveMode::Oblique) n.at("oblique_angle_deg").fail("only applies to mode: oblique");
       st.oblique_angle_rad = *a * kDegToRad;
     }
@@ -115,7 +118,7 @@ Scenario Scenario::load(const config::Node& root, const std::optional<config::No
     n.check_all_used();
     sc.steps_.push_back(std::move(st));
   }
-  sc.end_s_ = root.get<double>("end_s", config::positive);
+  sc.end_s_ = root.get<double>("end_s", kTime_s);
   if (!(sc.end_s_ > sc.steps_.back().at_s)) root.at("end_s").fail("end_s must come after the last step's at_s");
   return sc;
 }

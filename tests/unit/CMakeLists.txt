@@ -37,6 +37,9 @@ chassis_test(sim_frontend_test SOURCES sim_frontend_test.cpp LIBS sim_frontend c
 chassis_test(planner_test SOURCES planner_test.cpp LIBS chassis_planner chassis::test_support)
 chassis_test(teleop_test SOURCES teleop_test.cpp LIBS chassis_teleop chassis::test_support)
 chassis_test(deploy_can_test SOURCES deploy_can_test.cpp LIBS chassis::config chassis::test_support)
+# Finding 7 of issue #11: out-of-range configuration values refused by the services' readers.
+chassis_test(config_ranges_test SOURCES config_ranges_test.cpp LIBS chassis_planner chassis_fuzzy_pid chassis::canopen)
+target_compile_definitions(config_ranges_test PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 chassis_test(experiment_analysis_test SOURCES experiment_analysis_test.cpp LIBS chassis_experiment)
 
 # Deployment over several computers (tools/launcher, tools/status).

@@ -132,7 +132,7 @@ TEST(DriveProfile, MistakesNameFileLineAndKey) {
       {&curtis(), "{name: reset_code, type: uint16, offset: 2, value: 0x4850}", "{name: reset_code, type: uint16, offset: 2}",
        "rpdo[0].fields[1]: field 'reset_code' in an rpdo needs a signal or a constant value"},
       {&curtis(), "unit: degC, scale: 0.1, min: -40, max: 150}", "unit: degC, scale: 0, min: -40, max: 150}",
-       "tpdo[1].fields[2].scale: expected a number (a number other than 0), got '0'"},
+       "tpdo[1].fields[2].scale: expected a number with magnitude in [0.000001, 1000000], got '0'"},
       {&curtis(), "    period_ms: 10\n", "", "tpdo[1].period_ms: missing required key"},
       {&curtis(), "{signal: actual_velocity, name: motor_rpm,", "{name: motor_rpm,",
        "tpdo: no tpdo field carries signal actual_velocity"},

@@ -253,9 +253,9 @@ TEST(FuzzyPidConfig, ErrorsNameTheLineAndKey) {
   EXPECT_EQ(std::string(config_error("kp: [0.5, 4.0]", "kp: [2.5, 4.0]").what()),
             f + ":8: gains.kp: the base gain lies outside gain_limits.kp (" + f + ":10)");
   EXPECT_EQ(std::string(config_error("kd: [0.0, 0.1]", "kd: [-0.1, 0.1]").what()),
-            f + ":12: gain_limits.kd[0]: expected a number >= 0, got '-0.1'");
+            f + ":12: gain_limits.kd[0]: expected a number in [0, 10], got '-0.1'");
   EXPECT_EQ(std::string(config_error("kec: 0.15", "kec: 0").what()),
-            f + ":22: fuzzy.scale.kec: expected a number > 0, got '0'");
+            f + ":22: fuzzy.scale.kec: expected a number in [0.0001, 10000], got '0'");
   EXPECT_EQ(std::string(config_error("kud: 0.005", "kud: 0.005\n    kdd: 1").what()),
             f + ":26: fuzzy.scale.kdd: unknown key (did you mean 'kud'?)");
   const config::Error missing = config_error("rule_base: fuzzy_pid_rules.yaml", "rule_base: nowhere.yaml");

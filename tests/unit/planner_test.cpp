@@ -242,7 +242,7 @@ TEST(Path, FileErrorsNameTheLineAndKey) {
   expect_error("paths:\n  a:\n    speed_mps: 1\n    segments:\n      - {line: {length_m: 1}, arc: {radius_m: 1, angle_deg: 90}}\n",
                "exactly one of line, arc, sine, waypoints");
   expect_error("paths:\n  a:\n    speed_mps: 1\n    segments:\n      - arc: {radius_m: -1, angle_deg: 90}\n",
-               "paths.a.segments[0].arc.radius_m: expected a number > 0");
+               "paths.a.segments[0].arc.radius_m: expected a number in [0.1, 1000]");
   expect_error("paths:\n  a:\n    speed_mps: 1\n    heading: sideways\n    segments:\n      - line: {length_m: 1}\n",
                "paths.yaml:4: paths.a.heading");
   expect_error("paths:\n  a_name_that_is_far_too_long_for_the_message_field:\n    speed_mps: 1\n    segments:\n      - line: {length_m: 1}\n",

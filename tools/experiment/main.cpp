@@ -107,7 +107,7 @@ void on_signal(int) {
 // The scenario's length, for the progress line.
 double scenario_end_s(const fs::path& file) {
   const auto root = cs::config::Node::load_file(file);
-  const double end = root.get<double>("end_s", cs::config::positive);
+  const double end = root.get<double>("end_s", cs::config::in_range(0.0, 86400.0));
   root.mark_used();
   return end;
 }

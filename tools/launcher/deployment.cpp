@@ -87,7 +87,7 @@ Deployment load_deployment(const std::filesystem::path& file, const std::filesys
   if (auto n = root.child("dds")) d.dds = read_dds(*n);
 
   if (auto c = root.child("clock")) {
-    d.max_clock_offset_ms = c->get_or<double>("max_offset_ms", d.max_clock_offset_ms, config::positive);
+    d.max_clock_offset_ms = c->get_or<double>("max_offset_ms", d.max_clock_offset_ms, config::in_range(0.01, 10000.0));
   }
 
   const auto hosts = root.at("hosts");
@@ -129,13 +129,18 @@ Deployment load_deployment(const std::filesystem::path& file, const std::filesys
   }
 
   const auto defaults = root.child("defaults");
-  auto def_int = [&](const char* key, int fallback) {
-    return defaults ? defaults->get_or<int>(key, fallback, config::non_negative) : fallback;
+  // Plausible ranges, argued in docs/deployment.md; a service's own keys take the same.
+  const auto stop_range = config::in_range(1, 600'000);
+  const auto ready_range = config::in_range(1, 3'600'000);
+  const auto restarts_range = config::in_range(0, 1000);
+  const auto delay_range = config::in_range(0, 3'600'000);
+  auto def_int = [&](const char* key, int fallback, config::InRange<int> range) {
+    return defaults ? defaults->get_or<int>(key, fallback, range) : fallback;
   };
-  const int default_stop = def_int("stop_timeout_ms", 3000);
-  const int default_ready = def_int("ready_timeout_ms", 15000);
-  const int default_restarts = def_int("max_restarts", 3);
-  const int default_delay = def_int("restart_delay_ms", 500);
+  const int default_stop = def_int("stop_timeout_ms", 3000, stop_range);
+  const int default_ready = def_int("ready_timeout_ms", 15000, ready_range);
+  const int default_restarts = def_int("max_restarts", 3, restarts_range);
+  const int default_delay = def_int("restart_delay_ms", 500, delay_range);
 
   std::vector<ServiceSpec> specs;
   std::map<std::string, config::Node> nodes;
@@ -179,12 +184,12 @@ Deployment load_deployment(const std::filesystem::path& file, const std::filesys
                                           {{"never", Restart::Never},
                                            {"on-failure", Restart::OnFailure},
                                            {"always", Restart::Always}});
-    spec.max_restarts = s.get_or<int>("max_restarts", default_restarts, config::non_negative);
-    spec.restart_delay_ms = s.get_or<int>("restart_delay_ms", default_delay, config::non_negative);
+    spec.max_restarts = s.get_or<int>("max_restarts", default_restarts, restarts_range);
+    spec.restart_delay_ms = s.get_or<int>("restart_delay_ms", default_delay, delay_range);
     spec.ready_line = s.get_or<std::string>("ready", name + " ready");
     if (spec.ready_line == "none") spec.ready_line.clear();
-    spec.ready_timeout_ms = s.get_or<int>("ready_timeout_ms", default_ready, config::positive);
-    spec.stop_timeout_ms = s.get_or<int>("stop_timeout_ms", default_stop, config::positive);
+    spec.ready_timeout_ms = s.get_or<int>("ready_timeout_ms", default_ready, ready_range);
+    spec.stop_timeout_ms = s.get_or<int>("stop_timeout_ms", default_stop, stop_range);
     spec.required = s.get_or<bool>("required", true);
     spec.depends_on = s.get_or<std::vector<std::string>>("depends_on", {});
     if (auto e = s.child("env")) {

@@ -117,7 +117,7 @@ static int run(int argc, char** argv) {
   const auto ffile = deploy / "config" / (tuning == "fixed" ? "fuzzy_pid_fixed.yaml" : "fuzzy_pid.yaml");
   const auto fcfg = Node::load_file(ffile);
   auto cc = cs::fuzzy_pid::read_controller_config(fcfg, relative_to(ffile), vehicle.max_wheel_speed_radps);
-  cc.period_s = 1.0 / fcfg.at("loop").get<double>("rate_hz");
+  cc.period_s = 1.0 / fcfg.at("loop").get<double>("rate_hz", cs::config::in_range(1.0, 5000.0));
   cs::fuzzy_pid::Controller controller(cc, kin);
   const auto sfile = deploy / "sim" / "sim.yaml";
   const auto settings = cs::sim::read_settings(Node::load_file(sfile), relative_to(sfile));

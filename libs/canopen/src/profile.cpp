@@ -11,6 +11,15 @@ using config::Node;
 
 std::int64_t ms_to_ns(double ms) { return static_cast<std::int64_t>(std::llround(ms * 1e6)); }
 
+// Plausible ranges, argued in deploy/drives/README.md.
+constexpr config::InRange<double> kStartupTimeout_ms{10.0, 60'000.0};
+constexpr config::InRange<double> kPeriod_ms{1.0, 65'535.0};  // what 0x1017 and an event timer (u16 ms) hold
+constexpr config::InRange<double> kSilence_ms{1.0, 200'000.0};  // three 16-bit periods and some
+constexpr config::InRange<double> kFieldValue{-1e10, 1e10};
+// A start-up write or constant field: any value of the widest integer field type.
+constexpr config::InRange<std::int64_t> kIntegerField{-(std::int64_t{1} << 31), (std::int64_t{1} << 32) - 1};
+constexpr config::InRange<std::uint16_t> kWord{0, 0xFFFF};
+
 std::optional<ObjectAddress> parse_object(std::string_view s) {
   const auto colon = s.find(':');
   if (colon == std::string_view::npos) return std::nullopt;
@@ -89,17 +98,17 @@ PdoField read_field_node(const Node& n, std::size_t default_offset, bool receive
   if (f.signal == Signal::None && !n.has("name")) n.fail("a field without a signal needs a name");
   f.type = read_type(n, "type");
   f.offset = n.get_or<std::size_t>("offset", default_offset, config::in_range<std::size_t>(0, 7));
-  f.scale = n.get_or<double>("scale", 1.0, config::satisfies("a number other than 0", [](double v) { return v != 0; }));
-  f.bias = n.get_or<double>("bias", 0.0);
+  f.scale = n.get_or<double>("scale", 1.0, config::magnitude_in_range(1e-6, 1e6));
+  f.bias = n.get_or<double>("bias", 0.0, config::in_range(-1e6, 1e6));
   if (auto u = n.child("unit")) {
     const auto unit = parse_unit(u->as<std::string>());
     if (!unit) u->fail_expected("a unit: 1, rpm, rad/s, counts/s, counts, rad, rev, %, A, V, degC, km/h");
     f.unit = *unit;
   }
-  f.min = n.find<double>("min");
-  f.max = n.find<double>("max");
+  f.min = n.find<double>("min", kFieldValue);
+  f.max = n.find<double>("max", kFieldValue);
   if (f.min && f.max && *f.min > *f.max) n.at("min").fail("min exceeds max (" + std::to_string(*f.max) + ")");
-  if (n.has("value")) f.constant = n.get<std::int64_t>("value");
+  if (n.has("value")) f.constant = n.get<std::int64_t>("value", kIntegerField);
   if (n.has("object")) f.object = read_object(n, "object");
 
   if (f.signal != Signal::None) {
@@ -146,11 +155,11 @@ PdoLayout read_layout(const Node& n, bool receive) {
     if (n.has("timeout_ms")) n.at("timeout_ms").fail("timeout_ms applies to tpdos (the drive's own watchdog is drive_watchdog_ms)");
   } else {
     if (kind == Transmission::Event) {
-      p.period_ns = ms_to_ns(n.get<double>("period_ms", config::positive));
+      p.period_ns = ms_to_ns(n.get<double>("period_ms", kPeriod_ms));
     } else if (n.has("period_ms")) {
       n.at("period_ms").fail("a sync tpdo comes with every sync_every-th SYNC; period_ms is for transmission: event");
     }
-    if (auto t = n.find<double>("timeout_ms", config::positive)) p.timeout_ns = ms_to_ns(*t);
+    if (auto t = n.find<double>("timeout_ms", kSilence_ms)) p.timeout_ns = ms_to_ns(*t);
   }
   std::size_t at = 0;
   const Node fields = n.at("fields");
@@ -200,17 +209,17 @@ DriveProfile load_profile(const Node& root) {
                                              {{"little", ByteOrder::Little}, {"big", ByteOrder::Big}});
   if (auto s = root.child("startup")) {
     p.reset_on_startup = s->get_or<bool>("reset_node", true);
-    p.boot_timeout_ns = ms_to_ns(s->get_or<double>("boot_timeout_ms", 3000, config::positive));
-    p.enable_timeout_ns = ms_to_ns(s->get_or<double>("enable_timeout_ms", 2000, config::positive));
-    p.sdo_timeout_ns = ms_to_ns(s->get_or<double>("sdo_timeout_ms", 200, config::positive));
-    p.device_profile = s->find<std::uint16_t>("device_profile");
+    p.boot_timeout_ns = ms_to_ns(s->get_or<double>("boot_timeout_ms", 3000, kStartupTimeout_ms));
+    p.enable_timeout_ns = ms_to_ns(s->get_or<double>("enable_timeout_ms", 2000, kStartupTimeout_ms));
+    p.sdo_timeout_ns = ms_to_ns(s->get_or<double>("sdo_timeout_ms", 200, config::in_range(1.0, 10'000.0)));
+    p.device_profile = s->find<std::uint16_t>("device_profile", kWord);
     if (auto w = s->child("writes")) {
       for (const Node& item : w->items()) {
         StartupWrite sw;
         sw.object = read_object(item, "object");
         sw.type = read_type(item, "type");
         if (sw.type == FieldType::F32) item.at("type").fail("start-up writes take integer types");
-        sw.value = item.get<std::int64_t>("value");
+        sw.value = item.get<std::int64_t>("value", kIntegerField);
         sw.name = item.get_or<std::string>("name", to_string(sw.object));
         const auto n = size_of(sw.type);
         const bool fits = is_signed(sw.type)
@@ -227,19 +236,19 @@ DriveProfile load_profile(const Node& root) {
   }
   {
     const Node h = root.at("heartbeat");
-    const double period_ms = h.get<double>("period_ms", config::positive);
+    const double period_ms = h.get<double>("period_ms", kPeriod_ms);
     p.heartbeat_period_ns = ms_to_ns(period_ms);
     p.configure_heartbeat = h.get_or<bool>("configure", false);
     if (p.configure_heartbeat && period_ms > 65535) h.at("period_ms").fail("0x1017 holds at most 65535 ms");
-    p.heartbeat_timeout_ns = ms_to_ns(h.get_or<double>("timeout_ms", 3 * period_ms, config::positive));
+    p.heartbeat_timeout_ns = ms_to_ns(h.get_or<double>("timeout_ms", 3 * period_ms, kSilence_ms));
     if (p.heartbeat_timeout_ns <= p.heartbeat_period_ns) {
       h.at("timeout_ms").fail("the heartbeat timeout must exceed the heartbeat period (" + std::to_string(period_ms) +
                               " ms), or every on-time heartbeat would count as late");
     }
   }
-  p.drive_watchdog_ns = ms_to_ns(root.get_or<double>("drive_watchdog_ms", 0, config::non_negative));
-  p.full_scale_rpm = root.find<double>("full_scale_rpm", config::positive);
-  p.standstill_rpm = root.get_or<double>("standstill_rpm", 10, config::positive);
+  p.drive_watchdog_ns = ms_to_ns(root.get_or<double>("drive_watchdog_ms", 0, config::in_range(0.0, 65'535.0)));
+  p.full_scale_rpm = root.find<double>("full_scale_rpm", config::in_range(1.0, 100'000.0));
+  p.standstill_rpm = root.get_or<double>("standstill_rpm", 10, config::in_range(0.01, 1000.0));
   if (auto fc = root.child("fault_code")) {
     p.fault_code.kind = fc->get_enum<FaultCodeSource::Kind>(
         "source", {{"emcy_error_code", FaultCodeSource::Kind::EmcyErrorCode},
@@ -256,7 +265,7 @@ DriveProfile load_profile(const Node& root) {
   }
   if (auto names = root.child("fault_names")) {
     for (const Node& item : names->items()) {
-      p.fault_names[item.get<std::uint16_t>("code")] = item.get<std::string>("name");
+      p.fault_names[item.get<std::uint16_t>("code", kWord)] = item.get<std::string>("name");
     }
   }
   for (const Node& item : root.at("rpdo").items()) p.rpdos.push_back(read_layout(item, true));
@@ -329,8 +338,8 @@ std::vector<DriveConfig> load_drives(const Node& root, const std::filesystem::pa
     c.node = d.get<NodeId>("node_id", config::in_range<NodeId>(1, kMaxNodeId));
     c.wheel = d.get<int>("wheel", config::in_range(0, static_cast<int>(wheel_count) - 1));
     c.direction = d.get<int>("direction", config::one_of({-1, 1}));
-    c.gear_ratio = d.get<double>("gear_ratio", config::positive);
-    c.encoder_counts_per_rev = d.get_or<double>("encoder_counts_per_rev", 0, config::non_negative);
+    c.gear_ratio = d.get<double>("gear_ratio", config::in_range(0.1, 500.0));
+    c.encoder_counts_per_rev = d.get_or<double>("encoder_counts_per_rev", 0, config::in_range(0.0, 1e8));
     if (d.has("profile")) {
       c.profile = profile(d);
     } else if (fallback) {

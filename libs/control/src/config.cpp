@@ -13,8 +13,15 @@ namespace {
 
 using config::Node;
 
-GainRange read_range(const Node& limits, const char* key) {
-  const auto r = limits.get<std::array<double, 2>>(key, config::non_negative);
+// Plausible ranges, argued in libs/control/README.md ("Channel files"). The
+// gains act on one channel's error (rad/s or m/s) and give its command in the
+// same unit.
+constexpr config::InRange<double> kKp{0.0, 100.0};
+constexpr config::InRange<double> kKi{0.0, 1000.0};
+constexpr config::InRange<double> kKd{0.0, 10.0};
+
+GainRange read_range(const Node& limits, const char* key, config::InRange<double> range) {
+  const auto r = limits.get<std::array<double, 2>>(key, range);
   if (r[0] > r[1]) limits.at(key).fail("expected [min, max] with min <= max");
   return {r[0], r[1]};
 }
@@ -57,11 +64,12 @@ void read_fuzzy(const Node& node, FuzzyTuning& f) {
   f.output_ki = bind_out("ki");
   f.output_kd = bind_out("kd");
   const Node scale = node.at("scale");
-  f.ke = scale.get<double>("ke", config::positive);
-  f.kec = scale.get<double>("kec", config::positive);
-  f.kup = scale.get<double>("kup");
-  f.kui = scale.get<double>("kui");
-  f.kud = scale.get<double>("kud");
+  f.ke = scale.get<double>("ke", config::in_range(0.0001, 10000.0));
+  f.kec = scale.get<double>("kec", config::in_range(0.0001, 10000.0));
+  // A gain change is no larger than the gain's own range, either way.
+  f.kup = scale.get<double>("kup", config::in_range(-kKp.hi, kKp.hi));
+  f.kui = scale.get<double>("kui", config::in_range(-kKi.hi, kKi.hi));
+  f.kud = scale.get<double>("kud", config::in_range(-kKd.hi, kKd.hi));
   if (const auto qt = node.child("query_table")) {
     fuzzy::QueryTableOptions opt;
     opt.nx = qt->get<int>("nx", config::in_range(2, 4096));
@@ -78,13 +86,13 @@ ChannelConfig read_channel_config(const Node& node) {
   ChannelConfig c;
   c.mode = node.get_enum<TuningMode>("mode", {{"fuzzy", TuningMode::Fuzzy}, {"fixed", TuningMode::Fixed}});
   const Node gains = node.at("gains");
-  c.base.kp = gains.get<double>("kp", config::non_negative);
-  c.base.ki = gains.get<double>("ki", config::non_negative);
-  c.base.kd = gains.get<double>("kd", config::non_negative);
+  c.base.kp = gains.get<double>("kp", kKp);
+  c.base.ki = gains.get<double>("ki", kKi);
+  c.base.kd = gains.get<double>("kd", kKd);
   const Node limits = node.at("gain_limits");
-  c.kp_range = read_range(limits, "kp");
-  c.ki_range = read_range(limits, "ki");
-  c.kd_range = read_range(limits, "kd");
+  c.kp_range = read_range(limits, "kp", kKp);
+  c.ki_range = read_range(limits, "ki", kKi);
+  c.kd_range = read_range(limits, "kd", kKd);
   for (const auto& [key, base, range] : {std::tuple{"kp", c.base.kp, c.kp_range}, std::tuple{"ki", c.base.ki, c.ki_range},
                                          std::tuple{"kd", c.base.kd, c.kd_range}}) {
     if (base < range.min || base > range.max) {
@@ -92,11 +100,11 @@ ChannelConfig read_channel_config(const Node& node) {
                          limits.at(key).where() + ")");
     }
   }
-  const auto out = node.get<std::array<double, 2>>("output_limits");
+  const auto out = node.get<std::array<double, 2>>("output_limits", config::in_range(-1000.0, 1000.0));
   c.pid.output_min = out[0];
   c.pid.output_max = out[1];
-  c.pid.output_rate_limit = node.get<double>("output_rate_limit", config::allow_nonfinite);
-  c.pid.derivative_filter_s = node.get<double>("derivative_filter_s", config::non_negative);
+  c.pid.output_rate_limit = node.get<double>("output_rate_limit", config::in_range_or_inf(0.001, 100000.0));
+  c.pid.derivative_filter_s = node.get<double>("derivative_filter_s", config::in_range(0.0, 10.0));
   if (const auto f = node.child("fuzzy")) {
     read_fuzzy(*f, c.fuzzy);
   } else if (c.mode == TuningMode::Fuzzy) {

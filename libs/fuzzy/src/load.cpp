@@ -1,5 +1,6 @@
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -13,6 +14,10 @@ EngineSpec load_file(const std::filesystem::path& path) {
   if (ext == ".yaml" || ext == ".yml") return read_yaml(config::Node::load_file(path));
   if (ext != ".fll" && ext != ".fis") {
     throw config::Error(name, 0, 0, "", "unknown engine format '" + ext + "' (expected .yaml, .yml, .fll or .fis)");
+  }
+  std::error_code ec;
+  if (const auto st = std::filesystem::status(path, ec); !ec && !std::filesystem::is_regular_file(st)) {
+    throw config::Error(name, 0, 0, "", "is not a regular file, so not an engine file");
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw config::Error(name, 0, 0, "", std::string("cannot open the engine file: ") + std::strerror(errno));

@@ -11,6 +11,11 @@ namespace {
 using config::Node;
 using Shape = MembershipFunction::Shape;
 
+// Universes, shape parameters and defaults: a variable's own numbers, with no
+// unit the loader knows (the PID scales them). The range keeps them far inside
+// a double's, so that centroids and query tables stay finite (libs/fuzzy/README.md).
+constexpr config::InRange<double> kValue{-1e6, 1e6};
+
 constexpr std::pair<std::string_view, Shape> kShapes[] = {
     {"triangle", Shape::Triangle},         {"trapezoid", Shape::Trapezoid},
     {"left_shoulder", Shape::LeftShoulder}, {"right_shoulder", Shape::RightShoulder},
@@ -54,19 +59,20 @@ MembershipFunction read_mf(const Node& node) {
   }
   std::vector<double> p;
   if (shape == Shape::Points) {
-    for (const auto& xy : value.as<std::vector<std::array<double, 2>>>()) {
+    for (const Node& item : value.items()) {
+      const auto xy = item.as<std::array<double, 2>>(kValue);
       p.push_back(xy[0]);
       p.push_back(xy[1]);
     }
   } else {
-    p = value.as<std::vector<double>>();
+    p = value.as<std::vector<double>>(kValue);
   }
   return at_node(value, [&] { return MembershipFunction::make(shape, p); });
 }
 
 template <class Var>
 void read_variable(const Node& node, Var& v) {
-  const auto range = node.get<std::array<double, 2>>("range");
+  const auto range = node.get<std::array<double, 2>>("range", kValue);
   v.min = range[0];
   v.max = range[1];
   const Node terms = node.at("terms");
@@ -159,11 +165,11 @@ EngineSpec read_yaml(const Node& root) {
     OutputVariable v;
     v.name = name;
     read_variable(node, v);
-    v.default_value = node.get<double>("default");
+    v.default_value = node.get<double>("default", kValue);
     const auto res = node.find<int>("resolution", config::in_range(2, 100000));
     // Neither level set: the loader's own "missing key" error, which
     // suggests a misspelt key if there is one.
-    v.resolution = res ? *res : resolution ? *resolution : root.get<int>("resolution");
+    v.resolution = res ? *res : resolution ? *resolution : root.get<int>("resolution", config::in_range(2, 100000));
     if (node.has("defuzzifier") || !engine_defuzzifier) {
       v.defuzzifier = read_defuzzifier(node.has("defuzzifier") ? node : root);  // root: "missing key"
     } else {

@@ -6,15 +6,19 @@
 namespace chassis::service {
 namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
-}
+// Plausible ranges, argued in deploy/vehicles/README.md.
+constexpr config::InRange<double> kSpan{0.1, 10.0};       // wheelbase, track
+constexpr config::InRange<double> kPosition{-10.0, 10.0};  // a wheel's x, y
+constexpr config::InRange<double> kRadius{0.02, 1.0};     // wheel radius
+}  // namespace
 
 VehicleConfig load_vehicle(const config::Node& root) {
   VehicleConfig v;
   v.name = root.get<std::string>("name");
   const auto inertia = root.at("inertia");
-  v.inertia.mass_kg = inertia.get<double>("mass_kg", config::positive);
-  v.inertia.yaw_inertia_kgm2 = inertia.get<double>("yaw_inertia_kgm2", config::positive);
-  v.inertia.wheel_inertia_kgm2 = inertia.get<double>("wheel_inertia_kgm2", config::positive);
+  v.inertia.mass_kg = inertia.get<double>("mass_kg", config::in_range(10.0, 50000.0));
+  v.inertia.yaw_inertia_kgm2 = inertia.get<double>("yaw_inertia_kgm2", config::in_range(0.1, 500000.0));
+  v.inertia.wheel_inertia_kgm2 = inertia.get<double>("wheel_inertia_kgm2", config::in_range(0.0001, 100.0));
 
   const bool symmetric = root.has("geometry");
   const bool per_wheel = root.has("wheels");
@@ -23,8 +27,7 @@ VehicleConfig load_vehicle(const config::Node& root) {
     if (symmetric) {
       const auto g = root.at("geometry");
       v.geometry = kinematics::ChassisGeometry::mecanum(
-          g.get<double>("wheelbase_m", config::positive), g.get<double>("track_m", config::positive),
-          g.get<double>("wheel_radius_m", config::positive),
+          g.get<double>("wheelbase_m", kSpan), g.get<double>("track_m", kSpan), g.get<double>("wheel_radius_m", kRadius),
           g.get_or<double>("roller_angle_deg", 45.0, config::in_range(0.0, 90.0)) * kDeg);
     } else {
       const auto wheels = root.at("wheels");
@@ -34,15 +37,15 @@ VehicleConfig load_vehicle(const config::Node& root) {
       }
       for (std::size_t i = 0; i < items.size(); ++i) {
         auto& w = v.geometry.wheels[i];
-        w.position_m = {items[i].get<double>("x_m"), items[i].get<double>("y_m")};
-        w.radius_m = items[i].get<double>("radius_m", config::positive);
+        w.position_m = {items[i].get<double>("x_m", kPosition), items[i].get<double>("y_m", kPosition)};
+        w.radius_m = items[i].get<double>("radius_m", kRadius);
         w.roller_angle_rad = items[i].get<double>("roller_angle_deg", config::in_range(-90.0, 90.0)) * kDeg;
       }
     }
   } catch (const std::invalid_argument& e) {
     root.fail(std::string("invalid geometry: ") + e.what());
   }
-  v.max_wheel_speed_radps = root.at("limits").get<double>("max_wheel_speed_radps", config::positive);
+  v.max_wheel_speed_radps = root.at("limits").get<double>("max_wheel_speed_radps", config::in_range(0.1, 200.0));
   root.check_all_used();  // a vehicle file is a document of its own
   return v;
 }

@@ -1,6 +1,7 @@
 #include "sim_config.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <stdexcept>
 
@@ -40,7 +41,7 @@ Settings read_settings(const config::Node& cfg, const Resolve& resolve) {
   // At least 1 kHz: the drives run their speed loops at this period, and the
   // shipped gains keep a free-spinning wheel stable only below ~4 ms.
   const double step_hz = plant.get_or<double>("step_hz", 1000.0, config::in_range(1000.0, 20000.0));
-  const double publish_hz = cfg.get_or<double>("publish_rate_hz", 100.0, config::in_range(1.0, step_hz));
+  const double publish_hz = cfg.get_or<double>("publish_rate_hz", 100.0, config::in_range(1.0, 20000.0));
   const double ratio = step_hz / publish_hz;
   if (std::abs(ratio - std::round(ratio)) > 1e-9) {
     char text[160];
@@ -54,7 +55,7 @@ Settings read_settings(const config::Node& cfg, const Resolve& resolve) {
   out.timing.steps_per_publish = static_cast<int>(std::lround(ratio));
   out.plant.step_s = static_cast<double>(out.timing.step_ns) * 1e-9;
   out.plant.command_delay_s = plant.get_or<double>("command_delay_ms", 4.0, config::in_range(0.0, 1000.0)) * 1e-3;
-  out.plant.seed = plant.get_or<std::uint64_t>("seed", 1);
+  out.plant.seed = plant.get_or<std::uint64_t>("seed", 1, config::in_range<std::uint64_t>(0, UINT64_MAX));
   out.plant.chassis = plant::read_chassis(plant);
   out.plant.encoder = plant::read_encoder(cfg.at("encoder"));
   try {
