@@ -76,8 +76,29 @@ std::string file_name_for(std::string topic) {
 
 }  // namespace
 
-void print_info(const std::string& file, std::FILE* out) {
+bool print_info(const std::string& file, std::FILE* out) {
   mcap::Reader r(file);
+  // Every chunk read back whole: what export and replay will meet. A chunk
+  // that does not decompress or fails its CRC is named with its offset.
+  std::vector<std::string> damaged;
+  for (std::size_t i = 0; i < r.chunk_indexes().size(); ++i) {
+    const auto& c = r.chunk_indexes()[i];
+    try {
+      (void)r.chunk_records(c);
+    } catch (const mcap::Error& e) {
+      damaged.push_back("chunk " + std::to_string(i + 1) + " of " + std::to_string(r.chunk_indexes().size()) +
+                        " (log time " + std::to_string(c.message_start_time) + "-" +
+                        std::to_string(c.message_end_time) + " ns): " + e.what());
+    }
+  }
+  // A file without a summary has its statistics counted by reading every
+  // message, which a damaged chunk stops: count what can be read instead.
+  if (!damaged.empty() && !r.has_summary()) {
+    for (const auto& d : damaged) std::fprintf(out, "damaged:     %s\n", d.c_str());
+    std::fprintf(out, "summary:     none, and %zu of %zu chunks are damaged: `logger recover %s` keeps the rest\n",
+                 damaged.size(), r.chunk_indexes().size(), file.c_str());
+    return false;
+  }
   const auto& st = r.statistics();
   const double duration_s = st.message_count > 1 ? static_cast<double>(st.message_end_time - st.message_start_time) * 1e-9 : 0.0;
   std::fprintf(out, "file:        %s (%s)\n", file.c_str(), human_bytes(static_cast<double>(r.file_size())).c_str());
@@ -136,7 +157,13 @@ void print_info(const std::string& file, std::FILE* out) {
                r.channels().size(), r.chunk_indexes().size(), st.attachment_count, r.metadata().size(),
                mds.empty() ? "" : (" (" + mds + ")").c_str());
   for (const auto& w : r.warnings()) std::fprintf(out, "warning: %s\n", w.c_str());
-  if (r.has_summary()) {
+  for (const auto& d : damaged) std::fprintf(out, "damaged:     %s\n", d.c_str());
+  if (r.has_summary() && !damaged.empty()) {
+    std::fprintf(out,
+                 "summary:     yes, but %zu of %zu chunks are damaged: export and replay refuse them;\n"
+                 "             `logger recover %s` rewrites the file without them\n",
+                 damaged.size(), r.chunk_indexes().size(), file.c_str());
+  } else if (r.has_summary()) {
     std::fprintf(out, "summary:     yes (closed cleanly)\n");
   } else if (r.damage()) {
     std::fprintf(out,
@@ -146,6 +173,7 @@ void print_info(const std::string& file, std::FILE* out) {
   } else {
     std::fprintf(out, "summary:     none (scanned)\n");
   }
+  return damaged.empty();
 }
 
 std::vector<std::string> export_csv(const std::string& file, const TopicFilter& topics, const std::string& out_dir) {

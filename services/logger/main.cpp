@@ -246,11 +246,12 @@ int replay(int argc, char** argv) {
 int info(int argc, char** argv) {
   const Args a = parse(argc, argv, 2, {}, {});
   if (a.positional.empty()) throw Usage{"info needs a file"};
+  bool whole = true;
   for (std::size_t i = 0; i < a.positional.size(); ++i) {
     if (i > 0) std::printf("\n");
-    lg::print_info(a.positional[i], stdout);
+    whole = lg::print_info(a.positional[i], stdout) && whole;
   }
-  return 0;
+  return whole ? 0 : kExitData;
 }
 
 int export_command(int argc, char** argv) {

@@ -13,6 +13,8 @@ chassis_test(can_gateway_test SOURCES can_gateway_test.cpp LIBS chassis_can_gate
 chassis_test(drive_test SOURCES drive_test.cpp LIBS chassis::plant)
 chassis_test(mcap_test SOURCES mcap_test.cpp LIBS chassis::mcap chassis::test_support)
 chassis_test(logger_common_test SOURCES logger_common_test.cpp LIBS chassis_logger)
+# Finding 7 of issue #11: `logger info` names a damaged chunk.
+chassis_test(logger_info_test SOURCES logger_info_test.cpp LIBS chassis_logger chassis::test_support)
 
 chassis_test(fuzzy_engine_test SOURCES fuzzy_engine_test.cpp LIBS chassis::fuzzy chassis::counting_allocator)
 target_compile_definitions(fuzzy_engine_test PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
