@@ -34,3 +34,6 @@ chassis_executable(can_gateway_bench SOURCES can_gateway_bench.cpp LIBS chassis_
 target_compile_definitions(can_gateway_bench PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 chassis_executable(can_latency SOURCES can_latency.cpp LIBS chassis_can_gateway chassis::dds chassis::service chassis::core)
 target_compile_definitions(can_latency PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The MCAP reader (open, read, scan, chunk check, recover) through its public API; see docs/benchmarks.md.
+chassis_executable(mcap_bench SOURCES mcap_bench.cpp LIBS chassis::mcap benchmark::benchmark)

@@ -2,9 +2,11 @@
 // offsets of the MCAP specification, checked on the bytes; and what a reader
 // does with files that are truncated, corrupt or not MCAP at all.
 #include "chassis/mcap/mcap.hpp"
+#include "chassis/mcap/records.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -431,6 +433,79 @@ TEST(Reader, GarbageAfterTheHeaderIsDamageNotACrash) {
       // a clear error is fine; anything else (a crash, another exception) is not
     }
   }
+}
+
+// The public scan (what recover() is built on): every data-section record in
+// file order, none after DataEnd, each parsed by the record parsers.
+TEST(Reader, ScanHandsOutTheDataSectionRecordByRecord) {
+  testing::TempDir dir;
+  const std::string p = dir.path() + "/s.mcap";
+  WriterOptions o;
+  o.chunk_size_bytes = 4096;
+  write_file(p, o, 200);
+  Reader r(p);
+  std::vector<std::uint8_t> ops;
+  std::uint64_t last_end = 0, messages = 0;
+  r.scan([&](const RecordView& rec) {
+    EXPECT_GE(rec.offset, last_end);
+    last_end = rec.end();
+    ops.push_back(rec.opcode);
+    if (rec.opcode == static_cast<std::uint8_t>(Opcode::Chunk)) {
+      std::vector<std::uint8_t> buf;
+      decompress_chunk(parse_chunk(rec, p), buf, p);
+      for_each_chunk_record(buf, rec.offset, p, [&](const RecordView& inner) {
+        if (inner.opcode == static_cast<std::uint8_t>(Opcode::Message)) {
+          EXPECT_EQ(parse_message(inner, p).sequence, messages);
+          ++messages;
+        }
+        EXPECT_EQ(inner.at, rec.offset);  // errors inside a chunk name the chunk
+        return true;
+      });
+    }
+    return true;
+  });
+  EXPECT_EQ(messages, 200u);
+  ASSERT_GE(ops.size(), 5u);
+  EXPECT_EQ(ops[0], static_cast<std::uint8_t>(Opcode::Schema));
+  EXPECT_EQ(std::count(ops.begin(), ops.end(), static_cast<std::uint8_t>(Opcode::Chunk)),
+            static_cast<std::ptrdiff_t>(r.chunk_indexes().size()));
+  EXPECT_EQ(std::count(ops.begin(), ops.end(), static_cast<std::uint8_t>(Opcode::DataEnd)), 0);
+  EXPECT_EQ(std::count(ops.begin(), ops.end(), static_cast<std::uint8_t>(Opcode::Footer)), 0);
+  // Stopping early is honoured.
+  int seen = 0;
+  r.scan([&](const RecordView&) { return ++seen < 3; });
+  EXPECT_EQ(seen, 3);
+}
+
+// A chunk index whose offset wraps past 2^64 when its length is added used to
+// pass the bounds check and be read at that offset.
+TEST(Reader, AChunkIndexPointingBeyondTheAddressSpaceIsRefused) {
+  testing::TempDir dir;
+  const std::string p = dir.path() + "/w.mcap";
+  write_file(p, {}, 50);
+  auto b = slurp(p);
+  const std::uint64_t footer = b.size() - 8 - 29;
+  const std::uint64_t summary_start = u64_at(b, footer + 9);
+  std::memset(b.data() + footer + 9 + 16, 0, 4);  // summary CRC 0: not checked
+  bool patched = false;
+  for (std::uint64_t off = summary_start; off < footer && !patched;) {
+    const std::uint64_t len = u64_at(b, off + 1);
+    if (b[off] == static_cast<std::uint8_t>(Opcode::ChunkIndex)) {
+      const std::uint64_t huge = ~std::uint64_t{0} - 3;
+      std::memcpy(b.data() + off + 9 + 16, &huge, 8);  // chunk_start_offset
+      patched = true;
+    }
+    off += 9 + len;
+  }
+  ASSERT_TRUE(patched);
+  spit(p, b);
+  Reader r(p);
+  EXPECT_FALSE(r.has_summary());  // the summary is refused; the data section is scanned instead
+  ASSERT_FALSE(r.warnings().empty());
+  EXPECT_NE(r.warnings().front().find("chunk index points past the end of the file"), std::string::npos)
+      << r.warnings().front();
+  for (const auto& c : r.chunk_indexes()) EXPECT_NO_THROW((void)r.chunk_records(c));
+  EXPECT_EQ(read_all(r).size(), 50u);
 }
 
 }  // namespace

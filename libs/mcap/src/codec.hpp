@@ -143,8 +143,6 @@ class Cursor {
   std::size_t pos_ = 0;
 };
 
-std::string_view opcode_name(std::uint8_t op);
-
 // Chunk compression (src/compression.cpp).
 class Compressor {
  public:

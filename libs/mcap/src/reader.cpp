@@ -1,6 +1,8 @@
 // The MCAP reader: summary first (footer -> summary section), a linear scan
 // of the data section when there is no valid summary (a file whose writer
-// was killed), and messages always by a linear pass in file order.
+// was killed), and messages always by a linear pass in file order. The
+// records themselves are parsed by records.cpp; recover() (recover.cpp)
+// builds on the public scan().
 #include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
@@ -10,45 +12,22 @@
 #include <cstdio>
 #include <cstring>
 
+#include "chassis/mcap/records.hpp"
 #include "codec.hpp"
 
 namespace chassis::mcap {
 
-namespace detail {
-
-std::string_view opcode_name(std::uint8_t op) {
-  switch (static_cast<Opcode>(op)) {
-    case Opcode::Header: return "Header";
-    case Opcode::Footer: return "Footer";
-    case Opcode::Schema: return "Schema";
-    case Opcode::Channel: return "Channel";
-    case Opcode::Message: return "Message";
-    case Opcode::Chunk: return "Chunk";
-    case Opcode::MessageIndex: return "MessageIndex";
-    case Opcode::ChunkIndex: return "ChunkIndex";
-    case Opcode::Attachment: return "Attachment";
-    case Opcode::AttachmentIndex: return "AttachmentIndex";
-    case Opcode::Statistics: return "Statistics";
-    case Opcode::Metadata: return "Metadata";
-    case Opcode::MetadataIndex: return "MetadataIndex";
-    case Opcode::SummaryOffset: return "SummaryOffset";
-    case Opcode::DataEnd: return "DataEnd";
-  }
-  return "unknown";
-}
-
-}  // namespace detail
-
 namespace {
 
-constexpr std::uint64_t kRecordHead = 9;      // opcode + u64 length
-constexpr std::uint64_t kFooterRecord = 29;   // head + u64 + u64 + u32
+constexpr std::uint64_t kFooterRecord = kRecordHeadBytes + 20;  // head + u64 + u64 + u32
 
 std::string hex(std::uint8_t v) {
   char b[8];
   std::snprintf(b, sizeof b, "0x%02x", v);
   return b;
 }
+
+constexpr std::uint8_t op(Opcode o) { return static_cast<std::uint8_t>(o); }
 
 }  // namespace
 
@@ -62,106 +41,19 @@ struct Reader::Impl {
   std::map<std::uint16_t, Schema> schemas;
   std::map<std::uint16_t, Channel> channels;
   std::vector<ChunkIndex> chunk_indexes;
-  struct MetaIndex {
-    std::uint64_t offset, length;
-  };
-  std::vector<MetaIndex> metadata_indexes;
+  std::vector<MetadataIndex> metadata_indexes;
   std::optional<std::vector<Metadata>> metadata;
   Statistics stats;
   bool stats_valid = false;
   bool has_summary = false;
   std::optional<Damage> damage;
+  std::vector<std::string> warnings;
 
-  [[nodiscard]] std::span<const std::uint8_t> bytes(std::uint64_t off, std::uint64_t n) const {
-    return {base + off, static_cast<std::size_t>(n)};
-  }
+  [[nodiscard]] std::span<const std::uint8_t> file() const { return {base, static_cast<std::size_t>(size)}; }
 
-  // A record's opcode and content at `off`, or nullopt with `damage` set.
-  struct Record {
-    std::uint8_t op;
-    std::uint64_t offset;
-    std::span<const std::uint8_t> content;
-    [[nodiscard]] std::uint64_t end() const { return offset + kRecordHead + content.size(); }
-  };
-  std::optional<Record> record_at(std::uint64_t off, std::uint64_t limit, std::string* why) const {
-    if (off + kRecordHead > limit) {
-      *why = "truncated: " + std::to_string(limit - off) + " bytes left, too few for a record header";
-      return std::nullopt;
-    }
-    Record r{base[off], off, {}};
-    std::uint64_t len = 0;
-    std::memcpy(&len, base + off + 1, 8);
-    if (len > limit - off - kRecordHead) {
-      *why = "truncated: " + std::string(detail::opcode_name(r.op)) + " record (opcode " + hex(r.op) + ") of " +
-             std::to_string(len) + " bytes runs past the end of the data (" +
-             std::to_string(limit - off - kRecordHead) + " bytes left)";
-      return std::nullopt;
-    }
-    r.content = bytes(off + kRecordHead, len);
-    return r;
-  }
-
-  static bool known_opcode(std::uint8_t op) { return op >= 0x01 && op <= 0x0F; }
-
-  Schema parse_schema(const Record& r) const {
-    detail::Cursor c(r.content, path, r.offset, "Schema record");
-    Schema s;
-    s.id = c.u16();
-    s.name = c.str();
-    s.encoding = c.str();
-    s.data = c.str();
-    if (s.id == 0) c.fail("schema id 0 is reserved for 'no schema'");
-    return s;
-  }
-  Channel parse_channel(const Record& r) const {
-    detail::Cursor c(r.content, path, r.offset, "Channel record");
-    Channel ch;
-    ch.id = c.u16();
-    ch.schema_id = c.u16();
-    ch.topic = c.str();
-    ch.message_encoding = c.str();
-    ch.metadata = c.map();
-    return ch;
-  }
-  Metadata parse_metadata(const Record& r) const {
-    detail::Cursor c(r.content, path, r.offset, "Metadata record");
-    Metadata m;
-    m.name = c.str();
-    m.metadata = c.map();
-    return m;
-  }
-  // The Chunk record's fixed fields; `records` is the compressed payload.
-  struct ChunkHead {
-    ChunkIndex index;
-    std::uint32_t crc = 0;
-    std::span<const std::uint8_t> records;
-  };
-  ChunkHead parse_chunk(const Record& r) const {
-    detail::Cursor c(r.content, path, r.offset, "Chunk record");
-    ChunkHead h;
-    h.index.message_start_time = c.u64();
-    h.index.message_end_time = c.u64();
-    h.index.uncompressed_size = c.u64();
-    h.crc = c.u32();
-    h.index.compression = c.str();
-    const std::uint64_t n = c.u64();
-    h.records = c.bytes(n);
-    h.index.compressed_size = n;
-    h.index.chunk_start_offset = r.offset;
-    h.index.chunk_length = r.end() - r.offset;
-    return h;
-  }
-  void decompress(const ChunkHead& h, std::vector<std::uint8_t>& out) const {
-    detail::decompress(h.index.compression, h.records, h.index.uncompressed_size, out, path,
-                       h.index.chunk_start_offset);
-    if (h.crc != 0) {
-      const std::uint32_t got = crc32(out);
-      if (got != h.crc) {
-        char b[96];
-        std::snprintf(b, sizeof b, "chunk CRC mismatch: records have CRC 0x%08x, the chunk says 0x%08x", got, h.crc);
-        throw Error(path, static_cast<std::int64_t>(h.index.chunk_start_offset), b);
-      }
-    }
+  // A record of the file at `off`, all of it before `limit`.
+  std::optional<RecordView> record_at(std::uint64_t off, std::uint64_t limit, std::string* why) const {
+    return mcap::record_at(file(), off, limit, off, why);
   }
 
   void open() {
@@ -171,33 +63,27 @@ struct Reader::Impl {
     if (fstat(fd, &st) != 0) throw Error(path, -1, std::string("cannot stat: ") + std::strerror(errno));
     if (!S_ISREG(st.st_mode)) throw Error(path, -1, "not a regular file");
     size = static_cast<std::uint64_t>(st.st_size);
-    if (size < 8 || std::memcmp(bytes_or_null(0, 8), kMagic, 8) != 0) {
-      throw Error(path, 0, "not an MCAP file: it does not start with the MCAP magic bytes (89 4D 43 41 50 30 0D 0A)");
-    }
+    if (size < 8) throw not_mcap();
+    void* m = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
+    if (m == MAP_FAILED) throw Error(path, -1, std::string("cannot map the file: ") + std::strerror(errno));
+    base = static_cast<const std::uint8_t*>(m);
+    if (std::memcmp(base, kMagic, 8) != 0) throw not_mcap();
     std::string why;
     auto h = record_at(8, size, &why);
     if (!h) throw Error(path, 8, "no complete Header record after the magic: " + why);
-    if (h->op != static_cast<std::uint8_t>(Opcode::Header)) {
-      throw Error(path, 8, "expected the Header record (opcode 0x01), found opcode " + hex(h->op));
+    if (h->opcode != op(Opcode::Header)) {
+      throw Error(path, 8, "expected the Header record (opcode 0x01), found opcode " + hex(h->opcode));
     }
-    detail::Cursor c(h->content, path, 8, "Header record");
-    profile = c.str();
-    library = c.str();
+    const Header header = parse_header(*h, path);
+    profile = header.profile;
+    library = header.library;
     data_start = h->end();
-    if (!read_summary()) scan();
+    if (!read_summary()) index_data_section();
   }
 
-  // Only for the magic check, before the mapping exists.
-  const std::uint8_t* bytes_or_null(std::uint64_t off, std::uint64_t n) {
-    if (base == nullptr && size > 0) {
-      void* m = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
-      if (m == MAP_FAILED) throw Error(path, -1, std::string("cannot map the file: ") + std::strerror(errno));
-      base = static_cast<const std::uint8_t*>(m);
-    }
-    return off + n <= size ? base + off : nullptr;
+  [[nodiscard]] Error not_mcap() const {
+    return Error(path, 0, "not an MCAP file: it does not start with the MCAP magic bytes (89 4D 43 41 50 30 0D 0A)");
   }
-
-  std::vector<std::string> warnings;
 
   bool read_summary() {
     if (size < data_start + kFooterRecord + 8) return false;
@@ -205,59 +91,61 @@ struct Reader::Impl {
     const std::uint64_t footer_at = size - 8 - kFooterRecord;
     std::string why;
     auto f = record_at(footer_at, size - 8, &why);
-    if (!f || f->op != static_cast<std::uint8_t>(Opcode::Footer) || f->content.size() != 20) {
+    if (!f || f->opcode != op(Opcode::Footer) || f->content.size() != 20) {
       warnings.push_back("trailing magic without a Footer record before it; scanning the data section");
       return false;
     }
-    detail::Cursor c(f->content, path, footer_at, "Footer record");
-    const std::uint64_t summary_start = c.u64();
-    const std::uint64_t summary_offset_start = c.u64();
-    const std::uint32_t summary_crc = c.u32();
-    if (summary_start == 0) return false;  // a closed file without a summary: scan it
-    if (summary_start < data_start || summary_start > footer_at ||
-        (summary_offset_start != 0 && (summary_offset_start < summary_start || summary_offset_start > footer_at))) {
-      warnings.push_back("footer points outside the file (summary at " + std::to_string(summary_start) +
+    const Footer footer = parse_footer(*f, path);
+    if (footer.summary_start == 0) return false;  // a closed file without a summary: scan it
+    if (footer.summary_start < data_start || footer.summary_start > footer_at ||
+        (footer.summary_offset_start != 0 &&
+         (footer.summary_offset_start < footer.summary_start || footer.summary_offset_start > footer_at))) {
+      warnings.push_back("footer points outside the file (summary at " + std::to_string(footer.summary_start) +
                          "); scanning the data section");
       return false;
     }
-    if (summary_crc != 0) {
-      const std::uint32_t got = crc32(bytes(summary_start, footer_at + kRecordHead + 16 - summary_start));
-      if (got != summary_crc) {
-        warnings.push_back("summary CRC mismatch at offset " + std::to_string(summary_start) +
+    if (footer.summary_crc != 0) {
+      const std::uint32_t got =
+          crc32(file().subspan(footer.summary_start, footer_at + kRecordHeadBytes + 16 - footer.summary_start));
+      if (got != footer.summary_crc) {
+        warnings.push_back("summary CRC mismatch at offset " + std::to_string(footer.summary_start) +
                            "; scanning the data section instead");
         return false;
       }
     }
-    const std::uint64_t end = summary_offset_start != 0 ? summary_offset_start : footer_at;
+    const std::uint64_t end = footer.summary_offset_start != 0 ? footer.summary_offset_start : footer_at;
     try {
       std::map<std::uint16_t, Schema> s;
       std::map<std::uint16_t, Channel> ch;
       std::vector<ChunkIndex> ci;
-      std::vector<MetaIndex> mi;
+      std::vector<MetadataIndex> mi;
       Statistics st;
       bool have_stats = false;
-      for (std::uint64_t off = summary_start; off < end;) {
+      for (std::uint64_t off = footer.summary_start; off < end;) {
         auto r = record_at(off, end, &why);
         if (!r) throw Error(path, static_cast<std::int64_t>(off), "summary: " + why);
-        switch (static_cast<Opcode>(r->op)) {
+        switch (static_cast<Opcode>(r->opcode)) {
           case Opcode::Schema: {
-            auto x = parse_schema(*r);
+            auto x = parse_schema(*r, path);
             s[x.id] = std::move(x);
             break;
           }
           case Opcode::Channel: {
-            auto x = parse_channel(*r);
+            auto x = parse_channel(*r, path);
             ch[x.id] = std::move(x);
             break;
           }
-          case Opcode::Statistics: st = parse_statistics(*r), have_stats = true; break;
-          case Opcode::ChunkIndex: ci.push_back(parse_chunk_index(*r)); break;
-          case Opcode::MetadataIndex: {
-            detail::Cursor m(r->content, path, r->offset, "MetadataIndex record");
-            MetaIndex x{m.u64(), m.u64()};
-            mi.push_back(x);
+          case Opcode::Statistics: st = parse_statistics(*r, path), have_stats = true; break;
+          case Opcode::ChunkIndex: {
+            auto x = parse_chunk_index(*r, path);
+            if (x.chunk_start_offset > size || x.chunk_length > size - x.chunk_start_offset) {
+              throw Error(path, static_cast<std::int64_t>(r->at),
+                          "ChunkIndex record: chunk index points past the end of the file");
+            }
+            ci.push_back(std::move(x));
             break;
           }
+          case Opcode::MetadataIndex: mi.push_back(parse_metadata_index(*r, path)); break;
           default: break;  // attachment indexes and records we do not use
         }
         off = r->end();
@@ -276,48 +164,10 @@ struct Reader::Impl {
     }
   }
 
-  Statistics parse_statistics(const Record& r) const {
-    detail::Cursor c(r.content, path, r.offset, "Statistics record");
-    Statistics s;
-    s.message_count = c.u64();
-    s.schema_count = c.u16();
-    s.channel_count = c.u32();
-    s.attachment_count = c.u32();
-    s.metadata_count = c.u32();
-    s.chunk_count = c.u32();
-    s.message_start_time = c.u64();
-    s.message_end_time = c.u64();
-    auto m = c.sub(c.u32());
-    while (!m.done()) {
-      const std::uint16_t ch = m.u16();
-      s.channel_message_counts[ch] = m.u64();
-    }
-    return s;
-  }
-
-  ChunkIndex parse_chunk_index(const Record& r) const {
-    detail::Cursor c(r.content, path, r.offset, "ChunkIndex record");
-    ChunkIndex x;
-    x.message_start_time = c.u64();
-    x.message_end_time = c.u64();
-    x.chunk_start_offset = c.u64();
-    x.chunk_length = c.u64();
-    auto m = c.sub(c.u32());
-    while (!m.done()) {
-      const std::uint16_t ch = m.u16();
-      x.message_index_offsets[ch] = m.u64();
-    }
-    x.message_index_length = c.u64();
-    x.compression = c.str();
-    x.compressed_size = c.u64();
-    x.uncompressed_size = c.u64();
-    if (x.chunk_start_offset + x.chunk_length > size) c.fail("chunk index points past the end of the file");
-    return x;
-  }
-
   // The data section without a summary: schemas, channels, metadata and the
-  // chunks' own headers, up to DataEnd or the first unreadable record.
-  void scan() {
+  // chunks' own headers, up to DataEnd or the first unreadable record, which
+  // sets `damage` (the end of what scan() and read_messages() walk).
+  void index_data_section() {
     std::vector<Metadata> md;
     std::string why;
     std::uint64_t off = data_start;
@@ -331,52 +181,50 @@ struct Reader::Impl {
         damage = Damage{off, why};
         break;
       }
-      if (!known_opcode(r->op) && r->op < 0x80) {
-        damage = Damage{off, "unknown record opcode " + hex(r->op) + ": the data is corrupt from here on"};
+      if (!known_opcode(r->opcode) && r->opcode < 0x80) {
+        damage = Damage{off, "unknown record opcode " + hex(r->opcode) + ": the data is corrupt from here on"};
         break;
       }
       try {
-        switch (static_cast<Opcode>(r->op)) {
+        switch (static_cast<Opcode>(r->opcode)) {
           case Opcode::Schema: {
-            auto x = parse_schema(*r);
+            auto x = parse_schema(*r, path);
             schemas[x.id] = std::move(x);
             break;
           }
           case Opcode::Channel: {
-            auto x = parse_channel(*r);
+            auto x = parse_channel(*r, path);
             channels[x.id] = std::move(x);
             break;
           }
-          case Opcode::Chunk: chunk_indexes.push_back(parse_chunk(*r).index); break;
-          case Opcode::Metadata: md.push_back(parse_metadata(*r)); break;
+          case Opcode::Chunk: chunk_indexes.push_back(parse_chunk(*r, path).index); break;
+          case Opcode::Metadata: md.push_back(parse_metadata(*r, path)); break;
           case Opcode::Header:
           case Opcode::Footer:
             throw Error(path, static_cast<std::int64_t>(off),
-                        std::string(detail::opcode_name(r->op)) + " record inside the data section");
+                        std::string(opcode_name(r->opcode)) + " record inside the data section");
           default: break;
         }
       } catch (const Error& e) {
         damage = Damage{off, e.what()};
         break;
       }
-      if (r->op == static_cast<std::uint8_t>(Opcode::DataEnd)) break;
+      if (r->opcode == op(Opcode::DataEnd)) break;
       off = r->end();
     }
     metadata = std::move(md);
   }
 
-  // Calls f(record) for every data-section record in file order, up to
-  // DataEnd or the damage found by the scan.
-  template <class F>
-  void for_each_data_record(F&& f) const {
+  // Every data-section record in file order, up to DataEnd or the damage.
+  void scan(const std::function<bool(const RecordView&)>& f) const {
     std::string why;
     const std::uint64_t limit = damage ? damage->offset : size;
     for (std::uint64_t off = data_start; off < limit;) {
       auto r = record_at(off, limit, &why);
       if (!r) throw Error(path, static_cast<std::int64_t>(off), why);
-      if (r->op == static_cast<std::uint8_t>(Opcode::DataEnd)) return;
-      if (!known_opcode(r->op) && r->op < 0x80) {
-        throw Error(path, static_cast<std::int64_t>(off), "unknown record opcode " + hex(r->op));
+      if (r->opcode == op(Opcode::DataEnd)) return;
+      if (!known_opcode(r->opcode) && r->opcode < 0x80) {
+        throw Error(path, static_cast<std::int64_t>(off), "unknown record opcode " + hex(r->opcode));
       }
       if (!f(*r)) return;
       off = r->end();
@@ -392,6 +240,27 @@ struct Reader::Impl {
                       std::to_string(ch.schema_id) + ", which the file does not contain");
     }
     return &it->second;
+  }
+
+  // A Schema or Channel met while reading messages: the first definition of an id wins.
+  void define(const RecordView& r) {
+    if (r.opcode == op(Opcode::Schema)) {
+      auto x = parse_schema(r, path);
+      schemas.try_emplace(x.id, std::move(x));
+    } else {
+      auto x = parse_channel(r, path);
+      channels.try_emplace(x.id, std::move(x));
+    }
+  }
+
+  // The Chunk record a chunk index points at.
+  RecordView chunk_at(const ChunkIndex& c) const {
+    std::string why;
+    auto r = record_at(c.chunk_start_offset, size, &why);
+    if (!r || r->opcode != op(Opcode::Chunk)) {
+      throw Error(path, static_cast<std::int64_t>(c.chunk_start_offset), "chunk index points at no Chunk record");
+    }
+    return *r;
   }
 };
 
@@ -411,9 +280,12 @@ const std::string& Reader::profile() const { return impl_->profile; }
 const std::string& Reader::library() const { return impl_->library; }
 bool Reader::has_summary() const { return impl_->has_summary; }
 const std::optional<Damage>& Reader::damage() const { return impl_->damage; }
+const std::vector<std::string>& Reader::warnings() const { return impl_->warnings; }
 const std::map<std::uint16_t, Schema>& Reader::schemas() const { return impl_->schemas; }
 const std::map<std::uint16_t, Channel>& Reader::channels() const { return impl_->channels; }
 const std::vector<ChunkIndex>& Reader::chunk_indexes() const { return impl_->chunk_indexes; }
+
+void Reader::scan(const std::function<bool(const RecordView&)>& f) const { impl_->scan(f); }
 
 const Statistics& Reader::statistics() {
   auto& d = *impl_;
@@ -444,10 +316,10 @@ const std::vector<Metadata>& Reader::metadata() {
     std::string why;
     for (const auto& mi : d.metadata_indexes) {
       auto r = d.record_at(mi.offset, d.size, &why);
-      if (!r || r->op != static_cast<std::uint8_t>(Opcode::Metadata)) {
+      if (!r || r->opcode != op(Opcode::Metadata)) {
         throw Error(d.path, static_cast<std::int64_t>(mi.offset), "metadata index points at no Metadata record");
       }
-      out.push_back(d.parse_metadata(*r));
+      out.push_back(parse_metadata(*r, d.path));
     }
     d.metadata = std::move(out);
   }
@@ -458,75 +330,39 @@ void Reader::read_messages(const std::function<bool(const MessageView&)>& f, con
   auto& d = *impl_;
   std::vector<std::uint8_t> buf;
   bool go_on = true;
-  auto deliver = [&](const Impl::Record& r, std::uint64_t chunk_offset, std::uint64_t at) {
-    detail::Cursor c(r.content, d.path, at, "Message record");
-    Message m;
-    m.channel_id = c.u16();
-    m.sequence = c.u32();
-    m.log_time = c.u64();
-    m.publish_time = c.u64();
-    m.data = c.rest();
+  auto deliver = [&](const RecordView& r, std::uint64_t chunk_offset) {
+    const Message m = parse_message(r, d.path);
     auto it = d.channels.find(m.channel_id);
     if (it == d.channels.end()) {
-      throw Error(d.path, static_cast<std::int64_t>(at),
+      throw Error(d.path, static_cast<std::int64_t>(r.at),
                   "message refers to channel " + std::to_string(m.channel_id) + ", which the file does not define");
     }
     if (m.log_time < o.start_time || m.log_time >= o.end_time) return;
     if (o.channel_filter && !o.channel_filter(it->second)) return;
-    const Schema* s = d.schema_of(it->second, at);
+    const Schema* s = d.schema_of(it->second, r.at);
     go_on = f(MessageView{it->second, s, m, chunk_offset});
   };
-  d.for_each_data_record([&](const Impl::Record& r) {
-    switch (static_cast<Opcode>(r.op)) {
-      case Opcode::Schema: {
-        auto x = d.parse_schema(r);
-        d.schemas.try_emplace(x.id, std::move(x));
-        break;
-      }
-      case Opcode::Channel: {
-        auto x = d.parse_channel(r);
-        d.channels.try_emplace(x.id, std::move(x));
-        break;
-      }
-      case Opcode::Message: deliver(r, 0, r.offset); break;
+  d.scan([&](const RecordView& r) {
+    switch (static_cast<Opcode>(r.opcode)) {
+      case Opcode::Schema:
+      case Opcode::Channel: d.define(r); break;
+      case Opcode::Message: deliver(r, 0); break;
       case Opcode::Chunk: {
-        const auto h = d.parse_chunk(r);
+        const auto h = parse_chunk(r, d.path);
         if (h.index.message_end_time < o.start_time || h.index.message_start_time >= o.end_time) break;
-        d.decompress(h, buf);
-        std::string why;
-        const std::span<const std::uint8_t> recs(buf);
-        for (std::uint64_t off = 0; off < recs.size() && go_on;) {
-          // Offsets inside a chunk are relative to its records; errors name the chunk.
-          if (off + kRecordHead > recs.size()) {
-            throw Error(d.path, static_cast<std::int64_t>(r.offset), "chunk records end in the middle of a record");
-          }
-          const std::uint8_t op = recs[off];
-          std::uint64_t len = 0;
-          std::memcpy(&len, recs.data() + off + 1, 8);
-          if (len > recs.size() - off - kRecordHead) {
-            throw Error(d.path, static_cast<std::int64_t>(r.offset),
-                        "record at chunk offset " + std::to_string(off) + " runs past the chunk's end");
-          }
-          const Impl::Record inner{op, off, recs.subspan(off + kRecordHead, len)};
-          switch (static_cast<Opcode>(op)) {
-            case Opcode::Schema: {
-              auto x = d.parse_schema(inner);
-              d.schemas.try_emplace(x.id, std::move(x));
-              break;
-            }
-            case Opcode::Channel: {
-              auto x = d.parse_channel(inner);
-              d.channels.try_emplace(x.id, std::move(x));
-              break;
-            }
-            case Opcode::Message: deliver(inner, r.offset, r.offset); break;
+        decompress_chunk(h, buf, d.path);
+        for_each_chunk_record(buf, r.offset, d.path, [&](const RecordView& inner) {
+          switch (static_cast<Opcode>(inner.opcode)) {
+            case Opcode::Schema:
+            case Opcode::Channel: d.define(inner); break;
+            case Opcode::Message: deliver(inner, r.offset); break;
             default:
               throw Error(d.path, static_cast<std::int64_t>(r.offset),
-                          "chunk holds a " + std::string(detail::opcode_name(op)) + " record (opcode " + hex(op) +
-                              "); only Schema, Channel and Message belong in a chunk");
+                          "chunk holds a " + std::string(opcode_name(inner.opcode)) + " record (opcode " +
+                              hex(inner.opcode) + "); only Schema, Channel and Message belong in a chunk");
           }
-          off += kRecordHead + len;
-        }
+          return go_on;
+        });
         break;
       }
       default: break;
@@ -541,142 +377,25 @@ std::map<std::uint16_t, std::vector<MessageIndexEntry>> Reader::message_index(co
   std::string why;
   for (const auto& [ch, off] : c.message_index_offsets) {
     auto r = d.record_at(off, d.size, &why);
-    if (!r || r->op != static_cast<std::uint8_t>(Opcode::MessageIndex)) {
+    if (!r || r->opcode != op(Opcode::MessageIndex)) {
       throw Error(d.path, static_cast<std::int64_t>(off), "chunk index points at no MessageIndex record");
     }
-    detail::Cursor cur(r->content, d.path, off, "MessageIndex record");
-    const std::uint16_t id = cur.u16();
-    if (id != ch) cur.fail("message index for channel " + std::to_string(id) + ", expected " + std::to_string(ch));
-    auto arr = cur.sub(cur.u32());
-    auto& v = out[ch];
-    while (!arr.done()) {
-      MessageIndexEntry e;
-      e.log_time = arr.u64();
-      e.offset = arr.u64();
-      v.push_back(e);
+    auto [id, entries] = parse_message_index(*r, d.path);
+    if (id != ch) {
+      throw Error(d.path, static_cast<std::int64_t>(off),
+                  "MessageIndex record: message index for channel " + std::to_string(id) + ", expected " +
+                      std::to_string(ch));
     }
+    out[ch] = std::move(entries);
   }
   return out;
 }
 
 std::vector<std::uint8_t> Reader::chunk_records(const ChunkIndex& c) const {
   auto& d = *impl_;
-  std::string why;
-  auto r = d.record_at(c.chunk_start_offset, d.size, &why);
-  if (!r || r->op != static_cast<std::uint8_t>(Opcode::Chunk)) {
-    throw Error(d.path, static_cast<std::int64_t>(c.chunk_start_offset), "chunk index points at no Chunk record");
-  }
   std::vector<std::uint8_t> out;
-  d.decompress(d.parse_chunk(*r), out);
+  decompress_chunk(parse_chunk(d.chunk_at(c), d.path), out, d.path);
   return out;
-}
-
-}  // namespace chassis::mcap
-
-namespace chassis::mcap {
-
-const std::vector<std::string>& Reader::warnings() const { return impl_->warnings; }
-
-RecoverReport recover(const std::string& in, const std::string& out, WriterOptions options) {
-  Reader reader(in);
-  auto& d = *reader.impl_;
-  RecoverReport rep;
-  Writer w(out, std::move(options));
-  std::map<std::uint16_t, std::uint16_t> schema_ids, channel_ids;
-  auto add_schema = [&](const Schema& s) {
-    if (!schema_ids.contains(s.id)) schema_ids[s.id] = w.add_schema(s.name, s.encoding, s.data);
-  };
-  auto add_channel = [&](const Channel& c, std::uint64_t at) {
-    if (channel_ids.contains(c.id)) return;
-    std::uint16_t sid = 0;
-    if (c.schema_id != 0) {
-      auto it = schema_ids.find(c.schema_id);
-      if (it == schema_ids.end()) {
-        rep.problems.push_back({at, "channel " + std::to_string(c.id) + " ('" + c.topic + "') refers to schema " +
-                                        std::to_string(c.schema_id) + ", which is missing: kept without a schema"});
-      } else {
-        sid = it->second;
-      }
-    }
-    channel_ids[c.id] = w.add_channel(sid, c.topic, c.message_encoding, c.metadata);
-  };
-  std::uint64_t orphans = 0;
-  auto add_message = [&](const Reader::Impl::Record& r, std::uint64_t at) {
-    detail::Cursor c(r.content, d.path, at, "Message record");
-    Message m;
-    m.channel_id = c.u16();
-    m.sequence = c.u32();
-    m.log_time = c.u64();
-    m.publish_time = c.u64();
-    m.data = c.rest();
-    auto it = channel_ids.find(m.channel_id);
-    if (it == channel_ids.end()) {
-      ++orphans;
-      return;
-    }
-    m.channel_id = it->second;
-    w.write(m);
-    ++rep.messages;
-  };
-  // Every record up to the scan's damage (or DataEnd), tolerating bad chunks.
-  std::string why;
-  const std::uint64_t limit = d.damage ? d.damage->offset : d.size;
-  std::uint64_t off = d.data_start;
-  std::vector<std::uint8_t> buf;
-  while (off < limit) {
-    auto r = d.record_at(off, limit, &why);
-    if (!r || r->op == static_cast<std::uint8_t>(Opcode::DataEnd)) break;
-    try {
-      switch (static_cast<Opcode>(r->op)) {
-        case Opcode::Schema: add_schema(d.parse_schema(*r)); break;
-        case Opcode::Channel: add_channel(d.parse_channel(*r), off); break;
-        case Opcode::Message: add_message(*r, off); break;
-        case Opcode::Metadata: w.write_metadata(d.parse_metadata(*r)); break;
-        case Opcode::Chunk: {
-          const auto h = d.parse_chunk(*r);
-          d.decompress(h, buf);
-          // Parse first, write after: a chunk is taken whole or not at all.
-          std::vector<Reader::Impl::Record> recs;
-          for (std::uint64_t p = 0; p < buf.size();) {
-            if (p + kRecordHead > buf.size()) throw Error(d.path, static_cast<std::int64_t>(off), "chunk ends mid-record");
-            std::uint64_t len = 0;
-            std::memcpy(&len, buf.data() + p + 1, 8);
-            if (len > buf.size() - p - kRecordHead) {
-              throw Error(d.path, static_cast<std::int64_t>(off), "chunk record runs past the chunk's end");
-            }
-            recs.push_back({buf[p], p, std::span<const std::uint8_t>(buf).subspan(p + kRecordHead, len)});
-            p += kRecordHead + len;
-          }
-          for (const auto& x : recs) {
-            switch (static_cast<Opcode>(x.op)) {
-              case Opcode::Schema: add_schema(d.parse_schema(x)); break;
-              case Opcode::Channel: add_channel(d.parse_channel(x), off); break;
-              case Opcode::Message: add_message(x, off); break;
-              default: break;
-            }
-          }
-          ++rep.chunks;
-          break;
-        }
-        default: break;
-      }
-    } catch (const Error& e) {
-      if (r->op != static_cast<std::uint8_t>(Opcode::Chunk)) {
-        rep.problems.push_back({off, e.what()});
-        break;  // a damaged non-chunk record: trust nothing after it
-      }
-      ++rep.chunks_dropped;
-      rep.problems.push_back({off, std::string(e.what()) + " (chunk dropped)"});
-    }
-    off = r->end();
-    rep.readable_until = off;
-  }
-  if (d.damage) rep.problems.push_back(*d.damage);
-  if (orphans > 0) {
-    rep.problems.push_back({0, std::to_string(orphans) + " messages on channels the file never defined: dropped"});
-  }
-  w.close();
-  return rep;
 }
 
 }  // namespace chassis::mcap

@@ -192,11 +192,20 @@ struct ReadOptions {
   std::function<bool(const Channel&)> channel_filter;  // empty: every channel
 };
 
+// One record as it lies in a file, or in a chunk's decompressed records:
+// what Reader::scan hands out, and what the parsers of
+// chassis/mcap/records.hpp take.
+struct RecordView {
+  std::uint8_t opcode = 0;
+  std::uint64_t offset = 0;  // of its opcode: in the file, or in the chunk's records
+  std::span<const std::uint8_t> content;
+  std::uint64_t at = 0;  // the file offset errors about it name (a chunk's records: the chunk's)
+  [[nodiscard]] std::uint64_t end() const { return offset + 9 + content.size(); }
+};
+
 // Reads a file: through its summary when it has a valid one, otherwise by
 // scanning the data section up to the first incomplete or broken record.
 // Messages come in file order (the order the writer received them).
-struct RecoverReport;
-struct WriterOptions;
 
 class Reader {
  public:
@@ -233,8 +242,15 @@ class Reader {
   // The chunk's records, decompressed and CRC-checked.
   [[nodiscard]] std::vector<std::uint8_t> chunk_records(const ChunkIndex& c) const;
 
+  // The data section record by record, in file order: from the first record
+  // after the Header to DataEnd (not included) or, in a file without a valid
+  // summary, to where damage() says the data stops. Calls f until it returns
+  // false. Records are handed out as they lie, chunks unopened: the parsers in
+  // chassis/mcap/records.hpp read them (recover() is built on this). Throws
+  // Error for a record that cannot be framed or has an unknown opcode.
+  void scan(const std::function<bool(const RecordView&)>& f) const;
+
  private:
-  friend RecoverReport recover(const std::string& in, const std::string& out, WriterOptions options);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
