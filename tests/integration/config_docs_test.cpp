@@ -75,6 +75,12 @@ struct Refusal {
   std::string what;
 };
 
+// A recorder writes where its configuration says (next to the shipped
+// files): here, into the test's folder instead.
+void keep_recordings_out_of_the_tree(std::vector<std::string>& argv, const testing::TempDir& tmp) {
+  if (std::find(argv.begin(), argv.end(), "record") != argv.end()) argv.insert(argv.end(), {"--output", tmp.path()});
+}
+
 // Starts every distinct service of every shipped deployment with
 // CHASSIS_CONFIG_RULES; each writes its rules as it exits.
 void collect_from_services(Rules& rules, std::vector<Refusal>& refused) {
@@ -91,8 +97,9 @@ void collect_from_services(Rules& rules, std::vector<Refusal>& refused) {
     const auto d = launcher::load_deployment(file, testing::bin(""));
     for (const auto& h : d.hosts) {
       for (const auto* s : d.services_on(h.name)) {
-        const auto argv = launcher::command_line(*s);
+        auto argv = launcher::command_line(*s);
         if (!seen.insert(argv).second) continue;
+        keep_recordings_out_of_the_tree(argv, tmp);
         auto env = isolation.env();
         for (const auto& [k, v] : s->env) env[k] = v;
         Run r;
@@ -124,6 +131,7 @@ void collect_from_services(Rules& rules, std::vector<Refusal>& refused) {
     std::vector<std::string> argv{testing::bin(it->second.front())};
     argv.insert(argv.end(), it->second.begin() + 1, it->second.end());
     argv.insert(argv.end(), {"--config", f.string()});
+    keep_recordings_out_of_the_tree(argv, tmp);
     auto env = isolation.env();
     Run r;
     r.label = f.filename().string() + ": " + it->second.front();
