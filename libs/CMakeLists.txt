@@ -1,5 +1,6 @@
 # Shared libraries, one folder each. Services link what they use.
-add_subdirectory(core)        # chassis::core — clock and logging
+add_subdirectory(core)        # chassis::core — clock, time units, exit codes, logging
+add_subdirectory(cli)         # chassis::cli — the one command-line parser (CLI11)
 add_subdirectory(config)      # chassis::config — typed YAML configuration with file:line errors
 add_subdirectory(msg)         # chassis::msg — generated vendor-neutral message types
 add_subdirectory(dds)         # chassis::dds — the one DDS API over Fast DDS and Cyclone DDS

@@ -9,4 +9,4 @@ add_library(chassis_can SHARED
   src/virtual_bus.cpp)
 add_library(chassis::can ALIAS chassis_can)
 target_include_directories(chassis_can PUBLIC include)
-target_link_libraries(chassis_can PUBLIC chassis::options PRIVATE Threads::Threads)
+target_link_libraries(chassis_can PUBLIC chassis::options PRIVATE chassis::core Threads::Threads)

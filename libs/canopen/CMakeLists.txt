@@ -13,4 +13,4 @@ add_library(chassis_canopen SHARED
   src/virtual_drive.cpp)
 add_library(chassis::canopen ALIAS chassis_canopen)
 target_include_directories(chassis_canopen PUBLIC include)
-target_link_libraries(chassis_canopen PUBLIC chassis::options chassis::can chassis::config PRIVATE Threads::Threads)
+target_link_libraries(chassis_canopen PUBLIC chassis::options chassis::can chassis::config PRIVATE chassis::core Threads::Threads)

@@ -8,3 +8,4 @@ add_library(chassis::control ALIAS chassis_control)
 target_include_directories(chassis_control PUBLIC include)
 target_link_libraries(chassis_control
   PUBLIC chassis::options chassis::fuzzy chassis::config chassis::msg)
+target_link_libraries(chassis_control PRIVATE chassis::core)

@@ -15,7 +15,7 @@ target_include_directories(chassis_fuzzy PUBLIC include)
 target_link_libraries(chassis_fuzzy PUBLIC chassis::options chassis::config)
 
 # fuzzy_tool: convert, evaluate and inspect engines from the command line.
-chassis_executable(fuzzy_tool SOURCES tool/fuzzy_tool.cpp LIBS chassis::fuzzy chassis::core)
+chassis_executable(fuzzy_tool SOURCES tool/fuzzy_tool.cpp LIBS chassis::fuzzy chassis::cli chassis::core)
 # GCC 12 vectorises at -O2 only loops that need no epilogue ("very cheap"
 # cost model); the aggregation loops of evaluate() have data-dependent
 # bounds. The dynamic model lets it use SSE2 there: 7.8k instead of 9.1k

@@ -4,5 +4,5 @@ add_library(chassis_service STATIC src/service.cpp src/estop.cpp src/vehicle.cpp
 add_library(chassis::service ALIAS chassis_service)
 target_include_directories(chassis_service PUBLIC include)
 target_link_libraries(chassis_service
-  PUBLIC chassis::options chassis::config chassis::dds chassis::msg chassis::kinematics
+  PUBLIC chassis::options chassis::cli chassis::config chassis::dds chassis::msg chassis::kinematics
   PRIVATE chassis::core Threads::Threads)

@@ -6,6 +6,9 @@
 #include <map>
 #include <numbers>
 
+#include "chassis/core/format.hpp"
+#include "chassis/core/units.hpp"
+
 namespace chassis::can_gateway {
 namespace {
 
@@ -13,13 +16,7 @@ using canopen::DriveCommand;
 using canopen::LinkPhase;
 using msg::DiagnosticLevel;
 
-std::int64_t ms_to_ns(double ms) { return static_cast<std::int64_t>(std::llround(ms * 1e6)); }
-
-std::string fmt(const char* f, double a) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, a);
-  return buf;
-}
+using units::ms_to_ns;
 
 // Supervision (timeouts, SDO, heartbeats) runs at least this often.
 constexpr std::int64_t kPollNs = 2'000'000;
@@ -87,8 +84,8 @@ GatewayConfig load_config(const config::Node& root,
 
   const std::int64_t period_ns = ms_to_ns(1000.0 / c.rate_hz);
   if (c.command_timeout_ns < 2 * period_ns) {
-    root.at("command_timeout_ms").fail("must be at least two control periods (" + fmt("%.1f", 2000.0 / c.rate_hz) +
-                                       " ms at rate_hz " + fmt("%g", c.rate_hz) + "), or every jitter is a stale command");
+    root.at("command_timeout_ms").fail("must be at least two control periods (" + format("%.1f", 2000.0 / c.rate_hz) +
+                                       " ms at rate_hz " + format("%g", c.rate_hz) + "), or every jitter is a stale command");
   }
   for (const auto& d : c.drives) {
     const auto& p = *d.profile;
@@ -100,7 +97,7 @@ GatewayConfig load_config(const config::Node& root,
       }
     }
     if (p.drive_watchdog_ns > 0 && p.drive_watchdog_ns < 3 * period_ns) {
-      rate.fail("the drives' own watchdog (drive_watchdog_ms " + fmt("%.0f", 1e-6 * static_cast<double>(p.drive_watchdog_ns)) +
+      rate.fail("the drives' own watchdog (drive_watchdog_ms " + format("%.0f", 1e-6 * static_cast<double>(p.drive_watchdog_ns)) +
                 " in profile '" + p.name + "') trips after less than three control periods at this rate; raise rate_hz or the watchdog");
     }
   }
@@ -190,11 +187,11 @@ void Gateway::command(const msg::MotorCommands& c, std::int64_t received_ns) {
   for (std::size_t w = 0; w < 4; ++w) {
     const double v = speed ? c.speed_radps[w] : c.throttle_pct[w];
     if (!std::isfinite(v)) {
-      refuse("motor_commands.not_finite", std::string(speed ? "speed_radps[" : "throttle_pct[") + std::to_string(w) + "] is " + fmt("%g", v));
+      refuse("motor_commands.not_finite", std::string(speed ? "speed_radps[" : "throttle_pct[") + std::to_string(w) + "] is " + format("%g", v));
       return;
     }
     if (!speed && std::abs(v) > 100.0) {
-      refuse("motor_commands.range", "throttle_pct[" + std::to_string(w) + "] = " + fmt("%g", v) + " is outside [-100, 100]");
+      refuse("motor_commands.range", "throttle_pct[" + std::to_string(w) + "] = " + format("%g", v) + " is outside [-100, 100]");
       return;
     }
   }
@@ -471,8 +468,8 @@ std::int64_t Gateway::tick(std::int64_t now_ns) {
   if (command_stale(now_ns) && !stale_reported_) {
     stale_reported_ = true;
     out_.diagnostic(DiagnosticLevel::Warn, "motor_commands.stale", 0,
-                    "no MotorCommands for " + fmt("%.0f", 1e-6 * static_cast<double>(now_ns - cmd_ns_)) +
-                        " ms (timeout " + fmt("%.0f", 1e-6 * static_cast<double>(config_.command_timeout_ns)) + " ms): zero and quick stop");
+                    "no MotorCommands for " + format("%.0f", 1e-6 * static_cast<double>(now_ns - cmd_ns_)) +
+                        " ms (timeout " + format("%.0f", 1e-6 * static_cast<double>(config_.command_timeout_ns)) + " ms): zero and quick stop");
   }
   if (state_ != State::Running || bus_off_ || external_stop_ || stale_reported_ || (have_cmd_ && cmd_.quick_stop)) armed_ = false;
 

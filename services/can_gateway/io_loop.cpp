@@ -4,13 +4,11 @@
 #include <array>
 #include <ctime>
 
+#include "chassis/core/clock.hpp"
+
 namespace chassis::can_gateway {
 namespace {
-std::int64_t monotonic_ns() {
-  timespec t{};
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return std::int64_t{t.tv_sec} * 1'000'000'000 + t.tv_nsec;
-}
+using clock::monotonic_ns;
 // The stop flag is looked at least this often.
 constexpr std::int64_t kMaxSleepNs = 2'000'000;
 }  // namespace

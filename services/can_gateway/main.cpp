@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
       bus = cs::can::open_bus(config.bus);
     } catch (const cs::can::BusError& e) {
       cs::log::error("%s", e.what());
-      return cs::service::kExitUnavailable;
+      return cs::exit_code::kUnavailable;
     }
 
     DdsOutputs outputs(s);
@@ -97,6 +97,6 @@ int main(int argc, char** argv) {
     gateway.start(cs::clock::monotonic_ns());
     loop.run(stop);
     watcher.join();
-    return 0;
+    return cs::exit_code::kOk;
   });
 }

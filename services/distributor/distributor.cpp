@@ -3,14 +3,10 @@
 #include <cmath>
 #include <cstdio>
 
+#include "chassis/core/format.hpp"
+
 namespace chassis::distributor {
 namespace {
-
-std::string fmt(const char* f, double a, double b = 0) {
-  char buf[160];
-  std::snprintf(buf, sizeof buf, f, a, b);
-  return buf;
-}
 
 bool finite(double v) { return std::isfinite(v); }
 
@@ -43,23 +39,23 @@ std::optional<msg::WheelTargets> Distributor::distribute(const msg::BodySetpoint
   }
   const double speed = std::hypot(sp.vx_mps, sp.vy_mps);
   if (speed > limits_.max_speed_mps) {
-    return reject("body_setpoint.speed", fmt("BodySetpoint speed %.3f m/s exceeds the limit %.3f m/s; refused", speed,
+    return reject("body_setpoint.speed", format("BodySetpoint speed %.3f m/s exceeds the limit %.3f m/s; refused", speed,
                                              limits_.max_speed_mps));
   }
   if (std::abs(sp.wz_radps) > limits_.max_yaw_rate_radps) {
-    return reject("body_setpoint.yaw_rate", fmt("BodySetpoint yaw rate %.3f rad/s exceeds the limit %.3f rad/s; refused",
+    return reject("body_setpoint.yaw_rate", format("BodySetpoint yaw rate %.3f rad/s exceeds the limit %.3f rad/s; refused",
                                                 sp.wz_radps, limits_.max_yaw_rate_radps));
   }
   const double accel = std::hypot(sp.ax_mps2, sp.ay_mps2);
   if (accel > limits_.max_accel_mps2 || std::abs(sp.awz_radps2) > limits_.max_yaw_accel_radps2) {
-    return reject("body_setpoint.accel", fmt("BodySetpoint acceleration (%.3f m/s^2, %.3f rad/s^2) out of range; refused",
+    return reject("body_setpoint.accel", format("BodySetpoint acceleration (%.3f m/s^2, %.3f rad/s^2) out of range; refused",
                                              accel, sp.awz_radps2));
   }
 
   msg::WheelTargets t{};
   t.enable = sp.enable;
   const kinematics::BodyTwist q{sp.vx_mps, sp.vy_mps, sp.wz_radps};
-  // Desaturation (design §4): one factor for all wheels keeps the direction.
+  // Desaturation (docs/architecture.md §6): one factor for all wheels keeps the direction.
   const auto d = kinematics::desaturate(kinematics_.wheel_speeds(q), limits_.max_wheel_speed_radps);
   const auto accel_w = kinematics_.wheel_speeds({sp.ax_mps2, sp.ay_mps2, sp.awz_radps2});
   for (int i = 0; i < kinematics::kWheelCount; ++i) {
@@ -87,7 +83,7 @@ std::optional<msg::Odometry> Distributor::odometry(const msg::WheelState& ws, Re
     if (std::abs(w) > limits_.max_wheel_speed_measured_radps) {
       if (why != nullptr) {
         *why = {"wheel_state.implausible",
-                fmt("WheelState speed %.2f rad/s beyond the plausible %.2f rad/s; ignored", w,
+                format("WheelState speed %.2f rad/s beyond the plausible %.2f rad/s; ignored", w,
                     limits_.max_wheel_speed_measured_radps)};
       }
       return std::nullopt;
@@ -107,7 +103,7 @@ std::optional<msg::Odometry> Distributor::odometry(const msg::WheelState& ws, Re
                                        0.5 * (twist.wz_radps + last_twist_.wz_radps)};
       pose_ = kinematics::integrate_pose(pose_, mean, dt);
     } else if (why != nullptr && dt > limits_.max_odometry_gap_s) {
-      *why = {"wheel_state.gap", fmt("%.3f s without WheelState: odometry restarted its interval", dt)};
+      *why = {"wheel_state.gap", format("%.3f s without WheelState: odometry restarted its interval", dt)};
     }
   }
   last_stamp_ns_ = stamp;

@@ -4,6 +4,7 @@
 
 #include "chassis/config/config.hpp"
 #include "chassis/core/clock.hpp"
+#include "chassis/core/units.hpp"
 #include "chassis/service/service.hpp"
 #include "chassis/service/topics.hpp"
 #include "chassis/service/vehicle.hpp"
@@ -20,7 +21,7 @@ int main(int argc, char** argv) {
         cs::config::Node::load_file(s.resolve_path(cfg.get<std::string>("vehicle"))));
     const auto limits = cs::distributor::read_limits(cfg, vehicle.max_wheel_speed_radps);
     const auto setpoint_timeout_ns =
-        static_cast<std::int64_t>(cfg.get_or<double>("setpoint_timeout_ms", 250.0, cs::config::positive) * 1e6);
+        cs::units::ms_to_ns(cfg.get_or<double>("setpoint_timeout_ms", 250.0, cs::config::positive));
     s.finish_config();
 
     cs::distributor::Distributor d(cs::kinematics::Kinematics(vehicle.geometry), limits);
@@ -65,9 +66,9 @@ int main(int argc, char** argv) {
       if (moving && last != 0 && cs::clock::monotonic_ns() - last > setpoint_timeout_ns) {
         s.diagnose(cs::msg::DiagnosticLevel::Warn, "body_setpoint.stale", 0,
                    "no BodySetpoint for %.0f ms while moving; the controller stops the wheels",
-                   static_cast<double>(cs::clock::monotonic_ns() - last) * 1e-6);
+                   cs::units::ns_to_ms(cs::clock::monotonic_ns() - last));
       }
     }
-    return 0;
+    return cs::exit_code::kOk;
   });
 }

@@ -1,6 +1,7 @@
 #include "controller_config.hpp"
 
 #include "chassis/control/config.hpp"
+#include "chassis/core/units.hpp"
 
 namespace chassis::fuzzy_pid {
 
@@ -35,8 +36,8 @@ ControllerConfig read_controller_config(const config::Node& cfg,
   cc.max_wheel_speed_radps = max_wheel_speed_radps;
   const auto timeouts = cfg.at("timeouts");
   cc.targets_timeout_ns =
-      static_cast<std::int64_t>(timeouts.get<double>("wheel_targets_ms", config::positive) * 1e6);
-  cc.state_timeout_ns = static_cast<std::int64_t>(timeouts.get<double>("wheel_state_ms", config::positive) * 1e6);
+      units::ms_to_ns(timeouts.get<double>("wheel_targets_ms", config::positive));
+  cc.state_timeout_ns = units::ms_to_ns(timeouts.get<double>("wheel_state_ms", config::positive));
   cc.stale_decel_radps2 = cfg.get<double>("stale_decel_radps2", config::positive);
   const auto command = cfg.at("command");
   cc.command_mode = command.get_enum<msg::CommandMode>(

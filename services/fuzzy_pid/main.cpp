@@ -17,6 +17,7 @@
 #include "chassis/config/config.hpp"
 #include "chassis/core/clock.hpp"
 #include "chassis/core/log.hpp"
+#include "chassis/core/units.hpp"
 #include "chassis/rt/periodic_loop.hpp"
 #include "chassis/rt/spsc_ring.hpp"
 #include "chassis/rt/triple_buffer.hpp"
@@ -218,13 +219,8 @@ int main(int argc, char** argv) {
     int updates = 0;
     auto next_stats = std::chrono::steady_clock::now() + 1s;
     while (!s.stop_requested()) {
-      timespec until{};
-      clock_gettime(CLOCK_REALTIME, &until);
-      until.tv_nsec += 100'000'000;
-      if (until.tv_nsec >= 1'000'000'000) {
-        until.tv_nsec -= 1'000'000'000;
-        ++until.tv_sec;
-      }
+      // sem_timedwait's deadline is on CLOCK_REALTIME.
+      const timespec until = cs::clock::to_timespec(cs::clock::wall_ns() + 100 * cs::units::kNsPerMs);
       if (sem_timedwait(&output_ready, &until) == 0 && outputs.update()) {
         auto out = outputs.front();
         commands_writer.write(out.commands);
@@ -265,6 +261,6 @@ int main(int argc, char** argv) {
     stop.mode = cc.command_mode;
     commands_writer.write(stop);
     sem_destroy(&output_ready);
-    return 0;
+    return cs::exit_code::kOk;
   });
 }

@@ -3,13 +3,15 @@
 #include <algorithm>
 #include <cinttypes>
 #include <cstdio>
-#include <cstring>
-#include <map>
+#include <stdexcept>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "chassis/cli/cli.hpp"
 #include "chassis/config/config.hpp"
+#include "chassis/core/exit_code.hpp"
+#include "chassis/core/units.hpp"
 #include "chassis/core/log.hpp"
 #include "chassis/mcap/mcap.hpp"
 #include "chassis/service/service.hpp"
@@ -23,148 +25,150 @@ namespace lg = chassis::logger;
 
 namespace {
 
-constexpr int kExitData = 65;  // sysexits EX_DATAERR: the recording cannot be read
-
-const char* kUsage = R"(logger — records every DDS topic to MCAP, replays recordings, inspects them
-
-usage:
-  logger record  [--config FILE] [--name NAME] [options]
-  logger replay  [--config FILE] [--name NAME] [options] [FILE...]
-  logger info    FILE...
-  logger export  FILE --topics LIST [-o DIR]
-  logger recover FILE [-o OUT] [--compression zstd|lz4|none]
-
-record:
-  -o, --output PATH          a file name ending in .mcap, or a directory (default .)
-  --topics LIST              record only these topics (comma-separated, wildcards * and ?)
-  --exclude LIST             never record these topics
-  --compression C            zstd (default), lz4 or none
-  --compression-level N      zstd level (default 1); lz4: 0 fast, > 0 high compression
-  --chunk-interval-ms N      a chunk closes after this long: the most a crash loses (default 1000)
-  --chunk-size-kib N         ... or at this many uncompressed KiB (default 1024)
-  --split-size-mib N         start a new file after this many MiB (default: never)
-  --split-duration-s S       start a new file after this many seconds (default: never)
-  --paused                   start paused: keep a sliding window in memory until START or EVENT
-  --window-s S               the window kept while paused (default 10)
-  --reader-depth N           keep-last depth of each recording reader (default 128)
-  --quiet                    no progress line
-
-replay:
-  --topics LIST / --exclude LIST   which recorded topics to publish
-  --remap FROM:=TO[,...]     publish a recorded topic under another name
-  --rate R                   speed factor (default 1)
-  --start-offset S           skip the first S seconds of the recording
-  --duration S               play S seconds (default: to the end)
-  --loop                     start over at the end
-  --paused                   start paused (space, or REPLAY_RESUME on chassis/replay/command)
-  --no-keyboard              ignore the terminal (space: pause/resume, q: stop)
-  --wait-for-readers S       wait up to S seconds for every topic to have a reader
-  --delay S                  wait S seconds before the first message
-  --quiet                    no progress line
-
-Remote control: RecorderCommand on chassis/recorder/command (START, PAUSE, EVENT, STOP),
-ReplayCommand on chassis/replay/command; status on chassis/recorder/status and
-chassis/replay/status. DDS: CHASSIS_DDS, CHASSIS_DDS_DOMAIN, CHASSIS_DDS_PARTITION, or a
-`dds:` section in the configuration file.
-)";
-
-struct Usage {
-  std::string message;
+// `record`'s command line: what it sets overrides the configuration file.
+struct RecordArgs {
+  cs::service::CommandLine service;
+  std::optional<std::string> output, compression;
+  std::vector<std::string> topics, exclude;
+  std::optional<double> compression_level, chunk_interval_ms, chunk_size_kib, split_size_mib, split_duration_s, window_s,
+      reader_depth;
+  bool paused = false, quiet = false;
 };
 
-// The command line after the subcommand: flags with values, switches, files.
-struct Args {
-  std::map<std::string, std::vector<std::string>> values;
-  std::map<std::string, bool> switches;
-  std::vector<std::string> positional;
-  std::vector<std::string> service_argv;  // --config / --name, for the service frame
-
-  [[nodiscard]] std::optional<std::string> last(const std::string& k) const {
-    auto it = values.find(k);
-    if (it == values.end() || it->second.empty()) return std::nullopt;
-    return it->second.back();
-  }
-  [[nodiscard]] bool has(const std::string& k) const { return switches.contains(k); }
+struct ReplayArgs {
+  cs::service::CommandLine service;
+  std::vector<std::string> files, topics, exclude, remap;
+  std::optional<double> rate, start_offset, duration, wait_for_readers, delay;
+  bool loop = false, paused = false, no_keyboard = false, quiet = false;
 };
 
-Args parse(int argc, char** argv, int first, const std::vector<std::string>& with_value,
-           const std::vector<std::string>& switches) {
-  Args a;
-  for (int i = first; i < argc; ++i) {
-    std::string k = argv[i];
-    if (k == "-o") k = "--output";
-    if (k == "--config" || k == "--name") {
-      if (i + 1 >= argc) throw Usage{k + " needs a value"};
-      a.service_argv.push_back(k);
-      a.service_argv.push_back(argv[++i]);
-      continue;
-    }
-    if (std::find(with_value.begin(), with_value.end(), k) != with_value.end()) {
-      if (i + 1 >= argc) throw Usage{k + " needs a value"};
-      a.values[k].push_back(argv[++i]);
-    } else if (std::find(switches.begin(), switches.end(), k) != switches.end()) {
-      a.switches[k] = true;
-    } else if (k.starts_with("-")) {
-      throw Usage{"unknown option '" + k + "'"};
-    } else {
-      a.positional.push_back(k);
-    }
-  }
-  return a;
-}
+struct InfoArgs {
+  std::vector<std::string> files;
+};
 
-double number(const Args& a, const std::string& k, double fallback, double lo) {
-  auto v = a.last(k);
-  if (!v) return fallback;
-  char* end = nullptr;
-  const double d = std::strtod(v->c_str(), &end);
-  if (end == v->c_str() || *end != '\0' || !(d >= lo)) {
-    throw Usage{k + ": expected a number >= " + std::to_string(lo) + ", got '" + *v + "'"};
-  }
-  return d;
-}
+struct ExportArgs {
+  std::string file;
+  std::vector<std::string> topics, exclude;
+  std::string output = ".";
+};
 
-std::vector<std::string> list(const Args& a, const std::string& k) {
+struct RecoverArgs {
+  std::string file;
+  std::string output;
+  std::string compression = "zstd";
+};
+
+const char* const kCompressionNames = "zstd, lz4 or none";
+
+// Every list option may be given more than once and holds comma-separated items.
+std::vector<std::string> flatten(const std::vector<std::string>& values) {
   std::vector<std::string> out;
-  if (auto it = a.values.find(k); it != a.values.end()) {
-    for (const auto& v : it->second) {
-      for (auto& x : lg::split_list(v)) out.push_back(std::move(x));
-    }
+  for (const auto& v : values) {
+    for (auto& x : lg::split_list(v)) out.push_back(std::move(x));
   }
   return out;
 }
 
 cs::mcap::Compression compression(const std::string& name) {
   auto c = cs::mcap::parse_compression(name);
-  if (!c) throw Usage{"--compression: expected zstd, lz4 or none, got '" + name + "'"};
+  if (!c) throw std::invalid_argument(std::string("--compression: expected ") + kCompressionNames + ", got '" + name + "'");
   return *c;
 }
 
-// argv for the service frame: the program name, then --config/--name.
-struct ServiceArgv {
-  std::vector<std::string> storage;
-  std::vector<char*> ptrs;
-  ServiceArgv(const char* prog, const std::vector<std::string>& extra) {
-    storage.emplace_back(prog);
-    storage.insert(storage.end(), extra.begin(), extra.end());
-    for (auto& s : storage) ptrs.push_back(s.data());
-    ptrs.push_back(nullptr);
-  }
-  [[nodiscard]] int argc() const { return static_cast<int>(storage.size()); }
-  char** argv() { return ptrs.data(); }
-};
+CLI::Validator compression_check() { return cs::cli::one_of({"zstd", "lz4", "none"}); }
+
+// --remap FROM:=TO[,...]
+CLI::Validator remap_check() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        for (const auto& r : lg::split_list(text)) {
+          const auto sep = r.find(":=");
+          if (sep == std::string::npos || sep == 0 || sep + 2 == r.size()) return "expected FROM:=TO, got '" + r + "'";
+        }
+        return {};
+      },
+      "FROM:=TO[,...]", "remap");
+}
+
+void add_record(cs::cli::App& app, RecordArgs& a) {
+  auto* c = app.add_subcommand("record", "record every topic (or those --topics lets through) to MCAP");
+  cs::service::add_options(*c, a.service);
+  c->add_option("-o,--output", a.output, "a file name ending in .mcap, or a directory (default .)")->type_name("PATH");
+  c->add_option("--topics", a.topics, "record only these topics (comma-separated, wildcards * and ?)")->type_name("LIST");
+  c->add_option("--exclude", a.exclude, "never record these topics")->type_name("LIST");
+  c->add_option("--compression", a.compression, "zstd (default), lz4 or none")->type_name("C")->check(compression_check());
+  c->add_option("--compression-level", a.compression_level, "zstd level (default 1); lz4: 0 fast, > 0 high compression")
+      ->type_name("N")
+      ->check(cs::cli::at_least(0));
+  c->add_option("--chunk-interval-ms", a.chunk_interval_ms, "a chunk closes after this long: the most a crash loses (default 1000)")
+      ->type_name("N")
+      ->check(cs::cli::at_least(1));
+  c->add_option("--chunk-size-kib", a.chunk_size_kib, "... or at this many uncompressed KiB (default 1024)")
+      ->type_name("N")
+      ->check(cs::cli::at_least(1));
+  c->add_option("--split-size-mib", a.split_size_mib, "start a new file after this many MiB (default: never)")
+      ->type_name("N")
+      ->check(cs::cli::at_least(0));
+  c->add_option("--split-duration-s", a.split_duration_s, "start a new file after this many seconds (default: never)")
+      ->type_name("S")
+      ->check(cs::cli::at_least(0));
+  c->add_flag("--paused", a.paused, "start paused: keep a sliding window in memory until START or EVENT");
+  c->add_option("--window-s", a.window_s, "the window kept while paused (default 10)")
+      ->type_name("S")
+      ->check(cs::cli::at_least(0.001));
+  c->add_option("--reader-depth", a.reader_depth, "keep-last depth of each recording reader (default 128)")
+      ->type_name("N")
+      ->check(cs::cli::at_least(1));
+  c->add_flag("--quiet", a.quiet, "no progress line");
+}
+
+void add_replay(cs::cli::App& app, ReplayArgs& a) {
+  auto* c = app.add_subcommand("replay", "publish recordings with their timing and QoS, in place of the publishers");
+  cs::service::add_options(*c, a.service);
+  c->add_option("files", a.files, "recordings to play (default: the configuration's file/files)")->type_name("FILE");
+  c->add_option("--topics", a.topics, "publish only these recorded topics")->type_name("LIST");
+  c->add_option("--exclude", a.exclude, "never publish these")->type_name("LIST");
+  c->add_option("--remap", a.remap, "publish a recorded topic under another name")->type_name("FROM:=TO[,...]")->check(remap_check());
+  c->add_option("--rate", a.rate, "speed factor (default 1)")->type_name("R")->check(cs::cli::positive());
+  c->add_option("--start-offset", a.start_offset, "skip the first S seconds of the recording")
+      ->type_name("S")
+      ->check(cs::cli::at_least(0));
+  c->add_option("--duration", a.duration, "play S seconds (default: to the end)")->type_name("S")->check(cs::cli::at_least(0));
+  c->add_flag("--loop", a.loop, "start over at the end");
+  c->add_flag("--paused", a.paused, "start paused (space, or REPLAY_RESUME on chassis/replay/command)");
+  c->add_flag("--no-keyboard", a.no_keyboard, "ignore the terminal (space: pause/resume, q: stop)");
+  c->add_option("--wait-for-readers", a.wait_for_readers, "wait up to S seconds for every topic to have a reader")
+      ->type_name("S")
+      ->check(cs::cli::at_least(0));
+  c->add_option("--delay", a.delay, "wait S seconds before the first message")->type_name("S")->check(cs::cli::at_least(0));
+  c->add_flag("--quiet", a.quiet, "no progress line");
+}
+
+void add_info(cs::cli::App& app, InfoArgs& a) {
+  auto* c = app.add_subcommand("info", "topics, types, counts, rates, duration, compression, QoS; whether the file was closed");
+  c->add_option("files", a.files, "recordings")->type_name("FILE")->required();
+}
+
+void add_export(cs::cli::App& app, ExportArgs& a) {
+  auto* c = app.add_subcommand("export", "chosen topics as CSV, one column per field");
+  c->add_option("file", a.file, "the recording")->type_name("FILE")->required();
+  c->add_option("--topics", a.topics, "the topics to write as CSV")->type_name("LIST")->required();
+  c->add_option("--exclude", a.exclude, "leave these out")->type_name("LIST");
+  c->add_option("-o,--output", a.output, "the folder the CSV files go to (default .)")->type_name("DIR");
+}
+
+void add_recover(cs::cli::App& app, RecoverArgs& a) {
+  auto* c = app.add_subcommand("recover", "rewrite an unclosed or partly corrupt recording with a summary and indexes");
+  c->add_option("file", a.file, "the recording")->type_name("FILE")->required();
+  c->add_option("-o,--output", a.output, "where the rewritten file goes (default FILE.recovered.mcap)")->type_name("OUT");
+  c->add_option("--compression", a.compression, "zstd (default), lz4 or none")->type_name("C")->check(compression_check());
+}
 
 const cs::config::Choices<cs::mcap::Compression> kCompressions = {
     {"zstd", cs::mcap::Compression::Zstd}, {"lz4", cs::mcap::Compression::Lz4}, {"none", cs::mcap::Compression::None}};
 
-int record(int argc, char** argv) {
-  const Args a = parse(argc, argv, 2,
-                       {"--output", "--topics", "--exclude", "--compression", "--compression-level", "--chunk-interval-ms",
-                        "--chunk-size-kib", "--split-size-mib", "--split-duration-s", "--window-s", "--reader-depth"},
-                       {"--paused", "--quiet"});
-  if (!a.positional.empty()) throw Usage{"record takes no file arguments ('" + a.positional[0] + "'); use --output"};
-  ServiceArgv sa(argv[0], a.service_argv);
-  return cs::service::run(sa.argc(), sa.argv(), "logger", "records every topic to MCAP", [&](cs::service::Service& s) {
+int record(const RecordArgs& a) {
+  return cs::service::run(a.service, "logger", [&](cs::service::Service& s) {
     const auto& cfg = s.config();
     lg::RecordOptions o;
     o.output = s.resolve_path(cfg.get_or<std::string>("output", ".")).string();
@@ -172,14 +176,12 @@ int record(int argc, char** argv) {
     o.filter.exclude = cfg.get_or<std::vector<std::string>>("exclude", {});
     o.writer.compression = cfg.get_enum_or<cs::mcap::Compression>("compression", cs::mcap::Compression::Zstd, kCompressions);
     o.writer.compression_level = cfg.get_or<int>("compression_level", 1, cs::config::in_range(0, 22));
-    o.writer.chunk_interval_ns =
-        static_cast<std::int64_t>(cfg.get_or<double>("chunk_interval_ms", 1000.0, cs::config::positive) * 1e6);
+    o.writer.chunk_interval_ns = cs::units::ms_to_ns(cfg.get_or<double>("chunk_interval_ms", 1000.0, cs::config::positive));
     o.writer.chunk_size_bytes =
         static_cast<std::uint64_t>(cfg.get_or<double>("chunk_size_kib", 1024.0, cs::config::positive) * 1024.0);
     o.split_size_bytes =
         static_cast<std::uint64_t>(cfg.get_or<double>("split_size_mib", 0.0, cs::config::non_negative) * 1048576.0);
-    o.split_duration_ns =
-        static_cast<std::int64_t>(cfg.get_or<double>("split_duration_s", 0.0, cs::config::non_negative) * 1e9);
+    o.split_duration_ns = cs::units::s_to_ns(cfg.get_or<double>("split_duration_s", 0.0, cs::config::non_negative));
     o.start_paused = cfg.get_or<bool>("start_paused", false);
     o.window_s = cfg.get_or<double>("window_s", 10.0, cs::config::positive);
     o.reader_depth = cfg.get_or<std::int32_t>("reader_depth", 128, cs::config::in_range(1, 100000));
@@ -189,23 +191,19 @@ int record(int argc, char** argv) {
     o.progress = cfg.get_or<bool>("progress", true);
     s.finish_config();
     // The command line overrides the file.
-    if (auto v = a.last("--output")) o.output = *v;
-    if (a.values.contains("--topics")) o.filter.include = list(a, "--topics");
-    if (a.values.contains("--exclude")) o.filter.exclude = list(a, "--exclude");
-    if (auto v = a.last("--compression")) o.writer.compression = compression(*v);
-    o.writer.compression_level = static_cast<int>(number(a, "--compression-level", o.writer.compression_level, 0));
-    o.writer.chunk_interval_ns =
-        static_cast<std::int64_t>(number(a, "--chunk-interval-ms", static_cast<double>(o.writer.chunk_interval_ns) * 1e-6, 1) * 1e6);
-    o.writer.chunk_size_bytes = static_cast<std::uint64_t>(
-        number(a, "--chunk-size-kib", static_cast<double>(o.writer.chunk_size_bytes) / 1024.0, 1) * 1024.0);
-    o.split_size_bytes = static_cast<std::uint64_t>(
-        number(a, "--split-size-mib", static_cast<double>(o.split_size_bytes) / 1048576.0, 0) * 1048576.0);
-    o.split_duration_ns = static_cast<std::int64_t>(
-        number(a, "--split-duration-s", static_cast<double>(o.split_duration_ns) * 1e-9, 0) * 1e9);
-    o.window_s = number(a, "--window-s", o.window_s, 0.001);
-    o.reader_depth = static_cast<std::int32_t>(number(a, "--reader-depth", o.reader_depth, 1));
-    if (a.has("--paused")) o.start_paused = true;
-    if (a.has("--quiet")) o.progress = false;
+    if (a.output) o.output = *a.output;
+    if (!a.topics.empty()) o.filter.include = flatten(a.topics);
+    if (!a.exclude.empty()) o.filter.exclude = flatten(a.exclude);
+    if (a.compression) o.writer.compression = compression(*a.compression);
+    if (a.compression_level) o.writer.compression_level = static_cast<int>(*a.compression_level);
+    if (a.chunk_interval_ms) o.writer.chunk_interval_ns = cs::units::ms_to_ns(*a.chunk_interval_ms);
+    if (a.chunk_size_kib) o.writer.chunk_size_bytes = static_cast<std::uint64_t>(*a.chunk_size_kib * 1024.0);
+    if (a.split_size_mib) o.split_size_bytes = static_cast<std::uint64_t>(*a.split_size_mib * 1048576.0);
+    if (a.split_duration_s) o.split_duration_ns = cs::units::s_to_ns(*a.split_duration_s);
+    if (a.window_s) o.window_s = *a.window_s;
+    if (a.reader_depth) o.reader_depth = static_cast<std::int32_t>(*a.reader_depth);
+    if (a.paused) o.start_paused = true;
+    if (a.quiet) o.progress = false;
     o.writer.library = "chassis logger";
     o.name = s.service_name();
 
@@ -216,17 +214,12 @@ int record(int argc, char** argv) {
       if (rec.failed()) break;
     }
     rec.shutdown();
-    return rec.failed() ? cs::service::kExitSoftware : cs::service::kExitOk;
+    return rec.failed() ? cs::exit_code::kSoftware : cs::exit_code::kOk;
   });
 }
 
-int replay(int argc, char** argv) {
-  const Args a = parse(argc, argv, 2,
-                       {"--topics", "--exclude", "--remap", "--rate", "--start-offset", "--duration", "--wait-for-readers",
-                        "--delay"},
-                       {"--loop", "--paused", "--no-keyboard", "--quiet"});
-  ServiceArgv sa(argv[0], a.service_argv);
-  return cs::service::run(sa.argc(), sa.argv(), "logger", "replays MCAP recordings", [&](cs::service::Service& s) {
+int replay(const ReplayArgs& a) {
+  return cs::service::run(a.service, "logger", [&](cs::service::Service& s) {
     const auto& cfg = s.config();
     lg::ReplayOptions o;
     if (cfg.has("file")) o.files.push_back(s.resolve_path(cfg.get<std::string>("file")).string());
@@ -247,29 +240,22 @@ int replay(int argc, char** argv) {
     o.linger_s = cfg.get_or<double>("linger_s", 0.5, cs::config::non_negative);
     o.progress = cfg.get_or<bool>("progress", true);
     s.finish_config();
-    if (!a.positional.empty()) o.files = a.positional;
-    if (a.values.contains("--topics")) o.filter.include = list(a, "--topics");
-    if (a.values.contains("--exclude")) o.filter.exclude = list(a, "--exclude");
-    for (const auto& r : list(a, "--remap")) {
-      const auto sep = r.find(":=");
-      if (sep == std::string::npos || sep == 0 || sep + 2 == r.size()) {
-        throw cs::config::Error("<command line>", 0, 0, "--remap", "expected FROM:=TO, got '" + r + "'");
-      }
+    if (!a.files.empty()) o.files = a.files;
+    if (!a.topics.empty()) o.filter.include = flatten(a.topics);
+    if (!a.exclude.empty()) o.filter.exclude = flatten(a.exclude);
+    for (const auto& r : flatten(a.remap)) {
+      const auto sep = r.find(":=");  // remap_check() made sure there is one
       o.remap[r.substr(0, sep)] = r.substr(sep + 2);
     }
-    try {
-      o.rate = number(a, "--rate", o.rate, 1e-9);
-      o.start_offset_s = number(a, "--start-offset", o.start_offset_s, 0);
-      o.duration_s = number(a, "--duration", o.duration_s, 0);
-      o.wait_for_readers_s = number(a, "--wait-for-readers", o.wait_for_readers_s, 0);
-      o.delay_s = number(a, "--delay", o.delay_s, 0);
-    } catch (const Usage& u) {
-      throw cs::config::Error("<command line>", 0, 0, "", u.message);
-    }
-    if (a.has("--loop")) o.loop = true;
-    if (a.has("--paused")) o.start_paused = true;
-    if (a.has("--no-keyboard")) o.keyboard = false;
-    if (a.has("--quiet")) o.progress = false;
+    if (a.rate) o.rate = *a.rate;
+    if (a.start_offset) o.start_offset_s = *a.start_offset;
+    if (a.duration) o.duration_s = *a.duration;
+    if (a.wait_for_readers) o.wait_for_readers_s = *a.wait_for_readers;
+    if (a.delay) o.delay_s = *a.delay;
+    if (a.loop) o.loop = true;
+    if (a.paused) o.start_paused = true;
+    if (a.no_keyboard) o.keyboard = false;
+    if (a.quiet) o.progress = false;
     o.name = s.service_name();
     try {
       lg::Replayer rp(s.participant(), o, [&] { return s.stop_requested(); });
@@ -278,74 +264,78 @@ int replay(int argc, char** argv) {
       cs::log::info("replayed %" PRIu64 " messages", n);
     } catch (const cs::mcap::Error& e) {
       cs::log::error("%s", e.what());
-      return kExitData;
+      return cs::exit_code::kData;
     }
-    return cs::service::kExitOk;
+    return cs::exit_code::kOk;
   });
 }
 
-int info(int argc, char** argv) {
-  const Args a = parse(argc, argv, 2, {}, {});
-  if (a.positional.empty()) throw Usage{"info needs a file"};
-  for (std::size_t i = 0; i < a.positional.size(); ++i) {
+int info(const InfoArgs& a) {
+  for (std::size_t i = 0; i < a.files.size(); ++i) {
     if (i > 0) std::printf("\n");
-    lg::print_info(a.positional[i], stdout);
+    lg::print_info(a.files[i], stdout);
   }
-  return 0;
+  return cs::exit_code::kOk;
 }
 
-int export_command(int argc, char** argv) {
-  const Args a = parse(argc, argv, 2, {"--topics", "--exclude", "--output"}, {});
-  if (a.positional.size() != 1) throw Usage{"export needs exactly one file"};
-  lg::TopicFilter f{list(a, "--topics"), list(a, "--exclude")};
-  if (f.include.empty()) throw Usage{"export needs --topics (the topics to write as CSV)"};
-  for (const auto& w : lg::export_csv(a.positional[0], f, a.last("--output").value_or("."))) std::printf("%s\n", w.c_str());
-  return 0;
+int export_command(const cs::cli::App& app, const ExportArgs& a) {
+  lg::TopicFilter f{flatten(a.topics), flatten(a.exclude)};
+  if (f.include.empty()) return app.usage_error("export needs --topics (the topics to write as CSV)");
+  for (const auto& w : lg::export_csv(a.file, f, a.output)) std::printf("%s\n", w.c_str());
+  return cs::exit_code::kOk;
 }
 
-int recover_command(int argc, char** argv) {
-  const Args a = parse(argc, argv, 2, {"--output", "--compression"}, {});
-  if (a.positional.size() != 1) throw Usage{"recover needs exactly one file"};
-  const std::string in = a.positional[0];
-  std::string out = a.last("--output").value_or("");
+int recover_command(const RecoverArgs& a) {
+  const std::string& in = a.file;
+  std::string out = a.output;
   if (out.empty()) {
     out = in.ends_with(".mcap") ? in.substr(0, in.size() - 5) + ".recovered.mcap" : in + ".recovered.mcap";
   }
   cs::mcap::WriterOptions o;
-  o.compression = compression(a.last("--compression").value_or("zstd"));
+  o.compression = compression(a.compression);
   o.library = "chassis logger recover";
   const auto rep = cs::mcap::recover(in, out, o);
   for (const auto& p : rep.problems) std::printf("problem at offset %" PRIu64 ": %s\n", p.offset, p.what.c_str());
   std::printf("recovered %" PRIu64 " messages from %" PRIu64 " chunks (%" PRIu64 " dropped), bytes 0..%" PRIu64
               " of %s, into %s\n",
               rep.messages, rep.chunks, rep.chunks_dropped, rep.readable_until, in.c_str(), out.c_str());
-  return 0;
+  return cs::exit_code::kOk;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
-    std::fputs(kUsage, argc < 2 ? stderr : stdout);
-    return argc < 2 ? cs::service::kExitUsage : 0;
-  }
-  const std::string cmd = argv[1];
   cs::log::set_component("logger");
+  cs::cli::App app("logger", "logger — records every DDS topic to MCAP, replays recordings, inspects them",
+                   "Remote control: RecorderCommand on chassis/recorder/command (START, PAUSE, EVENT, STOP),\n"
+                   "ReplayCommand on chassis/replay/command; status on chassis/recorder/status and\n"
+                   "chassis/replay/status. The command line overrides the configuration file.\n" +
+                       std::string(cs::service::kDdsHelp) +
+                       "\n\nExit status: 0 done, 64 bad command line, 65 a recording cannot be read, 69 DDS\n"
+                       "unavailable, 70 other errors, 78 bad configuration.");
+  RecordArgs record_args;
+  ReplayArgs replay_args;
+  InfoArgs info_args;
+  ExportArgs export_args;
+  RecoverArgs recover_args;
+  add_record(app, record_args);
+  add_replay(app, replay_args);
+  add_info(app, info_args);
+  add_export(app, export_args);
+  add_recover(app, recover_args);
+  app.require_subcommand(1);
+  if (auto code = app.parse_command_line(argc, argv)) return *code;
   try {
-    if (cmd == "record") return record(argc, argv);
-    if (cmd == "replay") return replay(argc, argv);
-    if (cmd == "info") return info(argc, argv);
-    if (cmd == "export") return export_command(argc, argv);
-    if (cmd == "recover") return recover_command(argc, argv);
-    throw Usage{"unknown command '" + cmd + "' (record, replay, info, export, recover)"};
-  } catch (const Usage& u) {
-    std::fprintf(stderr, "logger: %s\n\n%s", u.message.c_str(), kUsage);
-    return cs::service::kExitUsage;
+    if (app.got_subcommand("record")) return record(record_args);
+    if (app.got_subcommand("replay")) return replay(replay_args);
+    if (app.got_subcommand("info")) return info(info_args);
+    if (app.got_subcommand("export")) return export_command(app, export_args);
+    return recover_command(recover_args);
   } catch (const cs::mcap::Error& e) {
     std::fprintf(stderr, "logger: %s\n", e.what());
-    return kExitData;
+    return cs::exit_code::kData;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "logger: %s\n", e.what());
-    return cs::service::kExitSoftware;
+    return cs::exit_code::kSoftware;
   }
 }

@@ -6,6 +6,7 @@
 #include "chassis/config/config.hpp"
 #include "chassis/core/clock.hpp"
 #include "chassis/core/log.hpp"
+#include "chassis/core/units.hpp"
 #include "chassis/service/estop.hpp"
 #include "chassis/service/service.hpp"
 #include "chassis/service/topics.hpp"
@@ -29,7 +30,7 @@ int main(int argc, char** argv) {
     s.finish_config();
     const auto period_ns = static_cast<std::int64_t>(1e9 / config.rate_hz);
     cs::log::info("%zu paths; input timeout %.0f ms, deadman %s; %.0f Hz", paths.size(),
-                  static_cast<double>(config.input_timeout_ns) * 1e-6, config.require_deadman ? "required" : "not required",
+                  cs::units::ns_to_ms(config.input_timeout_ns), config.require_deadman ? "required" : "not required",
                   config.rate_hz);
 
     cs::planner::Planner planner(config, std::move(paths));
@@ -79,7 +80,7 @@ int main(int argc, char** argv) {
     std::int64_t next = last + period_ns;
     while (!s.stop_requested()) {
       const auto wait = next - cs::clock::monotonic_ns();
-      if (wait > 0 && s.wait_for_stop(std::chrono::milliseconds((wait + 999'999) / 1'000'000))) break;
+      if (wait > 0 && s.wait_for_stop(std::chrono::milliseconds(cs::units::ns_to_ms_ceil(wait)))) break;
       while (cs::clock::monotonic_ns() < next) std::this_thread::sleep_for(100us);
       const std::int64_t now = cs::clock::monotonic_ns();
       const double dt = std::clamp(cs::clock::ns_to_s(now - last), 0.25 * cs::clock::ns_to_s(period_ns),
@@ -95,6 +96,6 @@ int main(int argc, char** argv) {
       }
       setpoints.write(sp);
     }
-    return 0;
+    return cs::exit_code::kOk;
   });
 }

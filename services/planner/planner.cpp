@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <numbers>
 
+#include "chassis/core/units.hpp"
+
 namespace chassis::planner {
 namespace {
 
@@ -40,7 +42,7 @@ StickScale read_scale(const Node& n, const PlannerConfig& c) {
   return s;
 }
 
-std::int64_t ms_to_ns(double ms) { return static_cast<std::int64_t>(ms * 1e6); }
+using units::ms_to_ns;
 
 bool finite(double v) { return std::isfinite(v); }
 
@@ -227,7 +229,7 @@ void Planner::enter_mode(msg::DriveMode m) {
 
 void Planner::set_stop(StopReason r) {
   if (r == stop_) return;
-  const auto timeout_ms = static_cast<double>(config_.input_timeout_ns) * 1e-6;
+  const auto timeout_ms = units::ns_to_ms(config_.input_timeout_ns);
   switch (r) {
     case StopReason::NoInput:
       if (have_input_) {
@@ -249,7 +251,7 @@ void Planner::set_stop(StopReason r) {
     case StopReason::NoOdometry:
       notice(msg::DiagnosticLevel::Error, "odometry.stale",
              format("no Odometry within %.0f ms: MODE_PATH cannot follow its path; controlled stop",
-                    static_cast<double>(config_.odometry_timeout_ns) * 1e-6));
+                    units::ns_to_ms(config_.odometry_timeout_ns)));
       break;
     default:
       break;

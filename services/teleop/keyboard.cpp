@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <numbers>
 
+#include "chassis/core/units.hpp"
+
 namespace chassis::teleop {
 namespace {
 
@@ -56,8 +58,8 @@ void KeyDecoder::flush(std::int64_t now_ns) {
 KeyboardConfig read_keyboard_config(const config::Node& n) {
   KeyboardConfig c;
   c.stick = n.get_or<double>("stick", c.stick, config::in_range(0.05, 1.0));
-  c.initial_hold_ns = static_cast<std::int64_t>(n.get_or<double>("initial_hold_ms", 700.0, config::positive) * 1e6);
-  c.repeat_hold_ns = static_cast<std::int64_t>(n.get_or<double>("repeat_hold_ms", 150.0, config::positive) * 1e6);
+  c.initial_hold_ns = units::ms_to_ns(n.get_or<double>("initial_hold_ms", 700.0, config::positive));
+  c.repeat_hold_ns = units::ms_to_ns(n.get_or<double>("repeat_hold_ms", 150.0, config::positive));
   if (c.repeat_hold_ns > c.initial_hold_ns) n.at("repeat_hold_ms").fail("must not exceed initial_hold_ms");
   c.oblique_angle_rad = n.get_or<double>("oblique_angle_deg", 45.0, config::in_range(-180.0, 180.0)) * std::numbers::pi / 180;
   c.path = n.get_or<std::string>("path", "");

@@ -9,6 +9,7 @@
 #include "chassis/config/config.hpp"
 #include "chassis/core/clock.hpp"
 #include "chassis/core/log.hpp"
+#include "chassis/core/units.hpp"
 #include "chassis/service/service.hpp"
 #include "chassis/service/topics.hpp"
 #include "source.hpp"
@@ -24,7 +25,7 @@ enum class Kind { Joystick, Keyboard, Scenario };
 std::unique_ptr<tp::Source> joystick(const cs::service::Service& s, const cs::config::Node& n) {
   auto mapping = tp::read_mapping(n);
   const auto interval_ns =
-      static_cast<std::int64_t>(n.get_or<double>("reconnect_interval_ms", 500.0, cs::config::positive) * 1e6);
+      cs::units::ms_to_ns(n.get_or<double>("reconnect_interval_ms", 500.0, cs::config::positive));
   const auto path = n.find<std::string>("device");
   const auto name = n.find<std::string>("device_name");
   const auto replay = n.child("replay");
@@ -76,7 +77,7 @@ int main(int argc, char** argv) {
         source = std::make_unique<tp::KeyboardSource>(std::move(kc));
       } catch (const std::runtime_error& e) {
         cs::log::error("%s", e.what());
-        return cs::service::kExitUnavailable;
+        return cs::exit_code::kUnavailable;
       }
     }
     if (auto n = section("scenario", Kind::Scenario)) {
@@ -110,9 +111,9 @@ int main(int argc, char** argv) {
           if (std::chrono::steady_clock::now() > until) {
             cs::log::error("no reader of %s after %lld ms (is the planner running, on this domain and partition?)",
                            std::string(cs::topics::operator_input.name).c_str(), static_cast<long long>(wait_timeout_ms));
-            return cs::service::kExitUnavailable;
+            return cs::exit_code::kUnavailable;
           }
-          if (s.wait_for_stop(10ms)) return 0;
+          if (s.wait_for_stop(10ms)) return cs::exit_code::kOk;
         }
       }
       scenario->start(cs::clock::monotonic_ns());
@@ -123,7 +124,7 @@ int main(int argc, char** argv) {
     std::int64_t next = cs::clock::monotonic_ns();
     while (!s.stop_requested()) {
       const std::int64_t wait_ns = std::max<std::int64_t>(0, next - cs::clock::monotonic_ns());
-      const int wait_ms = static_cast<int>((wait_ns + 999'999) / 1'000'000);
+      const int wait_ms = static_cast<int>(cs::units::ns_to_ms_ceil(wait_ns));
       if (const int fd = source->fd(); fd >= 0) {
         pollfd pfd{fd, POLLIN, 0};
         ::poll(&pfd, 1, wait_ms);
@@ -137,7 +138,7 @@ int main(int argc, char** argv) {
       } catch (const std::runtime_error& e) {
         drain();
         cs::log::error("%s", e.what());
-        return cs::service::kExitConfig;  // a scenario whose value is not a number: fix the file
+        return cs::exit_code::kConfig;  // a scenario whose value is not a number: fix the file
       }
       drain();
       if (source->finished()) break;
@@ -158,6 +159,6 @@ int main(int argc, char** argv) {
         if (next <= now) next = now + period_ns;
       }
     }
-    return 0;
+    return cs::exit_code::kOk;
   });
 }

@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "chassis/core/units.hpp"
+
 #include "event_device.hpp"
 
 namespace chassis::teleop {
@@ -198,7 +200,7 @@ std::unique_ptr<EventDevice> open_replay_device(const std::vector<std::string>& 
   if (files.empty()) throw std::runtime_error("a replay needs at least one recording");
   std::vector<Recording> recordings;
   for (const auto& f : files) recordings.push_back(parse(f));
-  return std::make_unique<ReplayDevice>(std::move(recordings), gap_ms * 1'000'000);
+  return std::make_unique<ReplayDevice>(std::move(recordings), gap_ms * units::kNsPerMs);
 }
 
 }  // namespace chassis::teleop

@@ -2,20 +2,20 @@
 # CTest tests — their figures depend on the machine and go into docs/benchmarks.md.
 
 # PeriodicLoop against cyclictest; see rt_vs_cyclictest.sh.
-chassis_executable(rt_loop_bench SOURCES rt_loop_bench.cpp LIBS chassis::rt)
+chassis_executable(rt_loop_bench SOURCES rt_loop_bench.cpp LIBS chassis::rt chassis::cli)
 
 # The recorder's sustained rate beside a plain counting subscriber; see docs/benchmarks.md.
-chassis_executable(logger_bench SOURCES logger_bench.cpp LIBS chassis::dds chassis::mcap chassis::core chassis::test_support)
+chassis_executable(logger_bench SOURCES logger_bench.cpp LIBS chassis::dds chassis::mcap chassis::cli chassis::core chassis::test_support)
 add_dependencies(logger_bench logger)
 find_package(benchmark REQUIRED)
 
 # Fuzzy inference, direct and table, and a fuzzy-PID step; see fuzzy_vs_fuzzylite.sh.
-chassis_executable(fuzzy_bench SOURCES fuzzy_bench.cpp LIBS chassis::fuzzy chassis::control benchmark::benchmark)
+chassis_executable(fuzzy_bench SOURCES fuzzy_bench.cpp LIBS chassis::fuzzy chassis::control chassis::cli benchmark::benchmark)
 target_compile_definitions(fuzzy_bench PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Benchmark tools: dedicated executables, run by hand or by the scripts here,
 # never as timed unit tests (their figures go to docs/benchmarks.md).
 add_executable(dds_latency dds_latency.cpp)
-target_link_libraries(dds_latency PRIVATE chassis::options chassis::dds chassis::core)
+target_link_libraries(dds_latency PRIVATE chassis::options chassis::cli chassis::dds chassis::core)
 set_target_properties(dds_latency PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/tests")
 
 # A short run of the whole comparison, label `bench`: it fails when a pairing

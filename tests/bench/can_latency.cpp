@@ -33,7 +33,9 @@
 #include "chassis/can/socketcan.hpp"
 #include "chassis/can/virtual_bus.hpp"
 #include "chassis/canopen/virtual_drive.hpp"
+#include "chassis/cli/cli.hpp"
 #include "chassis/core/clock.hpp"
+#include "chassis/core/exit_code.hpp"
 #include "chassis/dds/dds.hpp"
 #include "chassis/service/topics.hpp"
 #include "gateway.hpp"
@@ -127,14 +129,14 @@ int measure(cs::dds::Writer<cs::msg::MotorCommands>& w, Timing& t, int samples, 
   const auto& v = t.latency_us;
   if (v.size() < static_cast<std::size_t>(samples) / 2) {
     std::fprintf(stderr, "can_latency: only %zu of %d samples reached the bus\n", v.size(), samples);
-    return 1;
+    return cs::exit_code::kFailure;
   }
   double sum = 0;
   for (double x : v) sum += x;
   std::printf("%s: %zu of %d samples at %.0f Hz: latency p50 %.0f us, p90 %.0f us, p99 %.0f us, max %.0f us, mean %.0f us\n",
               what, v.size(), samples, rate, percentile(v, 0.5), percentile(v, 0.9), percentile(v, 0.99),
               percentile(v, 1.0), sum / static_cast<double>(v.size()));
-  return 0;
+  return cs::exit_code::kOk;
 }
 
 int in_process(const std::string& vendor, int samples, double rate) {
@@ -176,7 +178,7 @@ int in_process(const std::string& vendor, int samples, double rate) {
   cs::dds::Participant controller(options("controller@bench", vendor));
   auto writer = cs::topics::writer(controller, cs::topics::motor_commands);
   for (int i = 0; i < 500 && (writer.matched() < 1 || !out.running); ++i) std::this_thread::sleep_for(10ms);
-  int rc = 1;
+  int rc = cs::exit_code::kFailure;
   if (!out.running) {
     std::fprintf(stderr, "can_latency: the simulated drives did not start\n");
   } else if (writer.matched() < 1) {
@@ -211,7 +213,7 @@ int socketcan(const std::string& iface, const std::string& vendor, int samples, 
   cs::dds::Participant controller(options("controller@bench", vendor));
   auto writer = cs::topics::writer(controller, cs::topics::motor_commands);
   for (int i = 0; i < 2000 && writer.matched() < 1; ++i) std::this_thread::sleep_for(10ms);
-  int rc = 1;
+  int rc = cs::exit_code::kFailure;
   if (writer.matched() < 1) {
     std::fprintf(stderr, "can_latency: no can_gateway matched on the domain (CHASSIS_DDS_DOMAIN/PARTITION?)\n");
   } else {
@@ -226,38 +228,26 @@ int socketcan(const std::string& iface, const std::string& vendor, int samples, 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: can_latency in-process|socketcan IFACE [--vendor V] [--samples N] [--rate HZ]\n");
-    return 64;
-  }
-  const std::string mode = argv[1];
-  int i = 2;
-  std::string iface;
-  if (mode == "socketcan") {
-    if (argc < 3) return 64;
-    iface = argv[2];
-    i = 3;
-  }
-  std::string vendor;
+  namespace exit_code = cs::exit_code;
+  std::string mode, iface, vendor;
   int samples = 2000;
   double rate = 100;
-  for (; i + 1 < argc; i += 2) {
-    const std::string a = argv[i];
-    if (a == "--vendor") vendor = argv[i + 1];
-    else if (a == "--samples") samples = std::stoi(argv[i + 1]);
-    else if (a == "--rate") rate = std::stod(argv[i + 1]);
-    else {
-      std::fprintf(stderr, "can_latency: unknown argument %s\n", argv[i]);
-      return 64;
-    }
-  }
+  cs::cli::App app("can_latency", "can_latency — MotorCommands -> frames on the bus, the latency (see the head of the file)");
+  app.add_option("mode", mode, "in-process or socketcan")->type_name("MODE")->required()->check(cs::cli::one_of({"in-process", "socketcan"}));
+  app.add_option("iface", iface, "socketcan: the interface a running can_gateway drives")->type_name("IFACE");
+  app.add_option("--vendor", vendor, "fastdds or cyclonedds (default: CHASSIS_DDS)")
+      ->type_name("V")
+      ->check(cs::cli::one_of({"fastdds", "cyclonedds"}));
+  app.add_option("--samples", samples, "how many commands to time (default 2000)")->type_name("N")->check(cs::cli::at_least(1));
+  app.add_option("--rate", rate, "commands per second (default 100)")->type_name("HZ")->check(cs::cli::positive());
+  if (auto code = app.parse_command_line(argc, argv)) return *code;
+  if (mode == "socketcan" && iface.empty()) return app.usage_error("socketcan needs IFACE");
+  if (mode == "in-process" && !iface.empty()) return app.usage_error("in-process takes no IFACE");
   try {
     if (mode == "in-process") return in_process(vendor, samples, rate);
-    if (mode == "socketcan") return socketcan(iface, vendor, samples, rate);
+    return socketcan(iface, vendor, samples, rate);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "can_latency: %s\n", e.what());
-    return 70;
+    return exit_code::kSoftware;
   }
-  std::fprintf(stderr, "can_latency: unknown mode '%s'\n", mode.c_str());
-  return 64;
 }

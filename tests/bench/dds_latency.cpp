@@ -39,7 +39,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
-#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -49,14 +48,19 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <variant>
 #include <vector>
 
+#include "chassis/cli/cli.hpp"
 #include "chassis/core/clock.hpp"
+#include "chassis/core/exit_code.hpp"
 #include "chassis/dds/dds.hpp"
 
 namespace dds = chassis::dds;
 namespace msg = chassis::msg;
 namespace clk = chassis::clock;
+namespace cli = chassis::cli;
+namespace exit_code = chassis::exit_code;
 
 namespace {
 
@@ -79,63 +83,31 @@ struct Args {
   dds::Qos qos = dds::Qos::setpoint();
 };
 
-[[noreturn]] void usage(const std::string& why) {
-  std::fprintf(stderr,
-               "dds_latency: %s\n"
-               "usage: dds_latency ping --vendor fastdds|cyclonedds [--qos reliable|best-effort] [--samples N] [--warmup N] "
-               "[--rate-hz R] [--cpu K] [--timeout-ms T]\n"
-               "       dds_latency pong --vendor fastdds|cyclonedds [--qos reliable|best-effort] [--cpu K] "
-               "[--timeout-ms T]\n"
-               "       dds_latency size\n",
-               why.c_str());
-  std::exit(64);
-}
-
-std::int64_t parse_int(const std::string& key, const std::string& v, std::int64_t min) {
-  std::int64_t out = 0;
-  const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), out);
-  if (ec != std::errc() || end != v.data() + v.size() || out < min) {
-    usage(key + ": expected an integer >= " + std::to_string(min) + ", got '" + v + "'");
-  }
-  return out;
-}
-
-Args parse(int argc, char** argv) {
-  if (argc < 2) usage("missing mode");
+// The command line, or the exit code to return at once (--help, a usage error).
+std::variant<Args, int> parse(int argc, char** argv) {
   Args a;
-  a.mode = argv[1];
-  if (a.mode != "ping" && a.mode != "pong" && a.mode != "size") usage("unknown mode '" + a.mode + "'");
-  if (a.mode == "pong") a.timeout_ms = 120000;
-  for (int i = 2; i < argc; ++i) {
-    const std::string k = argv[i];
-    if (i + 1 >= argc) usage("missing value for " + k);
-    const std::string v = argv[++i];
-    if (k == "--vendor") {
-      const auto vendor = dds::parse_vendor(v);
-      if (!vendor) usage("--vendor: expected 'fastdds' or 'cyclonedds', got '" + v + "'");
-      a.vendor = *vendor;
-    } else if (k == "--samples") {
-      a.samples = parse_int(k, v, 1);
-    } else if (k == "--warmup") {
-      a.warmup = parse_int(k, v, 0);
-    } else if (k == "--rate-hz") {
-      a.rate_hz = parse_int(k, v, 1);
-    } else if (k == "--cpu") {
-      a.cpu = static_cast<int>(parse_int(k, v, 0));
-    } else if (k == "--timeout-ms") {
-      a.timeout_ms = parse_int(k, v, 1);
-    } else if (k == "--qos") {
-      if (v == "reliable") {
-        a.qos = dds::Qos::setpoint();
-      } else if (v == "best-effort") {
-        a.qos = dds::Qos::state();
-      } else {
-        usage("--qos: expected 'reliable' or 'best-effort', got '" + v + "'");
-      }
-    } else {
-      usage("unknown option " + k);
-    }
-  }
+  std::string vendor = "cyclonedds", qos = "reliable";
+  std::optional<std::int64_t> timeout_ms;
+  int cpu = -1;
+  cli::App app("dds_latency", "dds_latency — DDS round trips, ping against pong, as ddsperf measures them",
+               "size prints the ping sample's serialized size (for ddsperf's -s).");
+  app.add_option("mode", a.mode, "ping, pong or size")->type_name("MODE")->required()->check(cli::one_of({"ping", "pong", "size"}));
+  app.add_option("--vendor", vendor, "fastdds or cyclonedds")->type_name("V")->check(cli::one_of({"fastdds", "cyclonedds"}));
+  app.add_option("--qos", qos, "reliable (the setpoint profile) or best-effort (the state profile)")
+      ->type_name("Q")
+      ->check(cli::one_of({"reliable", "best-effort"}));
+  app.add_option("--samples", a.samples, "timed round trips (default 10000)")->type_name("N")->check(cli::at_least(1));
+  app.add_option("--warmup", a.warmup, "round trips before timing (default 1000)")->type_name("N")->check(cli::at_least(0));
+  app.add_option("--rate-hz", a.rate_hz, "paced pings per second (default: the next as soon as the pong is back)")
+      ->type_name("R")
+      ->check(cli::at_least(1));
+  app.add_option("--cpu", cpu, "pin every thread to CPU K")->type_name("K")->check(cli::at_least(0));
+  app.add_option("--timeout-ms", timeout_ms, "give up after T (default 60000; pong 120000)")->type_name("T")->check(cli::at_least(1));
+  if (auto code = app.parse_command_line(argc, argv)) return *code;
+  a.vendor = *dds::parse_vendor(vendor);
+  a.qos = qos == "reliable" ? dds::Qos::setpoint() : dds::Qos::state();
+  a.timeout_ms = timeout_ms.value_or(a.mode == "pong" ? 120000 : 60000);
+  if (cpu >= 0) a.cpu = cpu;
   return a;
 }
 
@@ -147,7 +119,7 @@ void pin_to_cpu(int cpu) {
   if (sched_setaffinity(0, sizeof set, &set) != 0) {
     std::fprintf(stderr, "dds_latency: --cpu %d: %s (this machine has %ld CPUs)\n", cpu, std::strerror(errno),
                  sysconf(_SC_NPROCESSORS_ONLN));
-    std::exit(64);
+    std::exit(exit_code::kUsage);
   }
 }
 
@@ -201,7 +173,7 @@ int run_size() {
   s.header.seq = 1;
   s.header.source = kPingName;
   std::printf("%zu\n", dds::serialize(s).size() - 4);
-  return 0;
+  return exit_code::kOk;
 }
 
 int run_pong(const Args& a) {
@@ -235,7 +207,7 @@ int run_pong(const Args& a) {
   std::printf("pong echoed=%lld%s%s\n", static_cast<long long>(echoed.load()),
               failed.load() ? " (some writes refused)" : "", sig == 0 ? " (timeout)" : "");
   std::fflush(stdout);
-  return failed.load() ? 70 : 0;
+  return failed.load() ? exit_code::kSoftware : exit_code::kOk;
 }
 
 class Pinger {
@@ -337,11 +309,11 @@ int run_ping(const Args& a) {
     if (remaining_ms() <= 0) {
       std::fprintf(stderr, "dds_latency ping: no pong within %lld ms (is `dds_latency pong` running on domain %u?)\n",
                    static_cast<long long>(a.timeout_ms), p.options().domain_id);
-      return 2;
+      return exit_code::kFailure;
     }
     pinger.handshake_ping();
     const int sig = wait_signal(sigs, 20'000'000);
-    if (sig == SIGTERM || sig == SIGINT) return 2;
+    if (sig == SIGTERM || sig == SIGINT) return exit_code::kFailure;
   }
 
   pinger.start();
@@ -353,7 +325,7 @@ int run_ping(const Args& a) {
   std::int64_t late = 0;
   while (!pinger.finished()) {
     const int sig = wait_signal(sigs, next_tick - clk::monotonic_ns());
-    if (sig == SIGTERM || sig == SIGINT) return 2;
+    if (sig == SIGTERM || sig == SIGINT) return exit_code::kFailure;
     if (sig == SIGUSR1 || pinger.finished()) break;
     if (sig != 0) continue;
     next_tick += period_ns;
@@ -368,7 +340,7 @@ int run_ping(const Args& a) {
       std::fprintf(stderr, "dds_latency ping: stalled after %lld of %lld round trips%s\n",
                    static_cast<long long>(now_count), static_cast<long long>(a.warmup + a.samples),
                    pinger.write_failed() ? " (a write was refused)" : " (a sample was lost)");
-      return 2;
+      return exit_code::kFailure;
     }
     last = now_count;
   }
@@ -385,13 +357,15 @@ int run_ping(const Args& a) {
               std::string(dds::to_string(a.vendor)).c_str(), static_cast<long long>(a.rate_hz),
               static_cast<long long>(late));
   std::fflush(stdout);
-  return 0;
+  return exit_code::kOk;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  const Args a = parse(argc, argv);
+  const auto parsed = parse(argc, argv);
+  if (const int* code = std::get_if<int>(&parsed)) return *code;
+  const Args& a = std::get<Args>(parsed);
   if (a.cpu) pin_to_cpu(*a.cpu);
   try {
     if (a.mode == "size") return run_size();
@@ -399,6 +373,6 @@ int main(int argc, char** argv) {
     return run_ping(a);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "dds_latency: %s\n", e.what());
-    return 70;
+    return exit_code::kSoftware;
   }
 }

@@ -17,7 +17,9 @@
 #include <string>
 #include <vector>
 
+#include "chassis/cli/cli.hpp"
 #include "chassis/control/config.hpp"
+#include "chassis/core/exit_code.hpp"
 #include "chassis/control/fuzzy_pid.hpp"
 #include "chassis/fuzzy/engine.hpp"
 #include "chassis/fuzzy/io.hpp"
@@ -120,26 +122,27 @@ BENCHMARK(BM_FuzzyPidStep_Direct);
 BENCHMARK(BM_FuzzyPidStep_Table);
 
 int main(int argc, char** argv) {
-  std::vector<char*> rest;
-  for (int i = 0; i < argc; ++i) {
-    if (std::strncmp(argv[i], "--engine=", 9) == 0) {
-      g_engine = argv[i] + 9;
-    } else if (std::strncmp(argv[i], "--inputs=", 9) == 0) {
-      g_inputs = argv[i] + 9;
-    } else {
-      rest.push_back(argv[i]);
-    }
-  }
+  namespace exit_code = chassis::exit_code;
+  chassis::cli::App app("fuzzy_bench", "fuzzy_bench — fuzzy inference, direct and by table, and a fuzzy-PID step",
+                        "Google Benchmark's own flags (--benchmark_filter=..., --benchmark_repetitions=...) are\n"
+                        "passed on to it.");
+  app.add_option("--engine", g_engine, "the rule base (default deploy/control/fuzzy_pid_rules.yaml)")->type_name("FILE");
+  app.add_option("--inputs", g_inputs, "input rows to evaluate (default: random ones)")->type_name("FILE");
+  app.allow_extras();
+  if (auto code = app.parse_command_line(argc, argv)) return *code;
+  std::vector<std::string> rest_args = app.remaining();
+  std::vector<char*> rest{argv[0]};
+  for (auto& a : rest_args) rest.push_back(a.data());
   try {
     load_rows(fz::load_file(g_engine));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fuzzy_bench: %s\n", e.what());
-    return 1;
+    return exit_code::kFailure;
   }
   int n = static_cast<int>(rest.size());
   benchmark::Initialize(&n, rest.data());
-  if (benchmark::ReportUnrecognizedArguments(n, rest.data())) return 2;
+  if (benchmark::ReportUnrecognizedArguments(n, rest.data())) return exit_code::kUsage;
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
-  return 0;
+  return exit_code::kOk;
 }

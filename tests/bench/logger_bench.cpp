@@ -22,7 +22,9 @@
 #include <thread>
 #include <vector>
 
+#include "chassis/cli/cli.hpp"
 #include "chassis/core/clock.hpp"
+#include "chassis/core/exit_code.hpp"
 #include "chassis/dds/dds.hpp"
 #include "chassis/mcap/mcap.hpp"
 #include "chassis/testing/process.hpp"
@@ -72,41 +74,34 @@ int count_mode(int expect, int timeout_ms) {
   }
   std::printf("count %" PRId64 " %" PRId64 " %" PRId64 "\n", n.load(), first.load(), last.load());
   std::fflush(stdout);
-  return 0;
-}
-
-std::vector<long> parse_rates(const std::string& s) {
-  std::vector<long> out;
-  for (std::size_t a = 0; a < s.size();) {
-    auto b = s.find(',', a);
-    if (b == std::string::npos) b = s.size();
-    out.push_back(std::stol(s.substr(a, b - a)));
-    a = b + 1;
-  }
-  return out;
+  return cs::exit_code::kOk;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc >= 2 && std::string(argv[1]) == "count") {
-    return count_mode(argc > 2 ? std::atoi(argv[2]) : 1, argc > 3 ? std::atoi(argv[3]) : 60000);
-  }
-  std::string rates = "20000,50000,100000", compression = "zstd", out_dir = "/tmp", vendor = "cyclonedds";
+  namespace exit_code = cs::exit_code;
+  std::vector<long> rates = {20000, 50000, 100000};
+  std::string compression = "zstd", out_dir = "/tmp", vendor = "cyclonedds";
   double seconds = 5;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string k = argv[i];
-    if (k == "--rates") rates = argv[i + 1];
-    else if (k == "--seconds") seconds = std::atof(argv[i + 1]);
-    else if (k == "--compression") compression = argv[i + 1];
-    else if (k == "--out") out_dir = argv[i + 1];
-    else if (k == "--vendor") vendor = argv[i + 1];
-    else if (k == "--depth") g_depth = std::atoi(argv[i + 1]);
-    else {
-      std::fprintf(stderr, "usage: logger_bench [--rates R,...] [--seconds S] [--compression C] [--vendor V] [--out DIR]\n");
-      return 64;
-    }
-  }
+  int count_expect = 1, count_timeout_ms = 60000;
+  cs::cli::App app("logger_bench", "logger_bench — the recorder's sustained rate beside a plain counting subscriber");
+  app.add_option("--rates", rates, "publish rates to run, msg/s (default 20000,50000,100000)")->type_name("R,...")->delimiter(',');
+  app.add_option("--seconds", seconds, "how long each rate runs (default 5)")->type_name("S")->check(cs::cli::positive());
+  app.add_option("--compression", compression, "the recorder's compression (default zstd)")
+      ->type_name("C")
+      ->check(cs::cli::one_of({"zstd", "lz4", "none"}));
+  app.add_option("--out", out_dir, "where the recordings go (removed after each rate; default /tmp)")->type_name("DIR");
+  app.add_option("--vendor", vendor, "fastdds or cyclonedds (default cyclonedds)")
+      ->type_name("V")
+      ->check(cs::cli::one_of({"fastdds", "cyclonedds"}));
+  app.add_option("--depth", g_depth, "the readers' keep-last depth")->type_name("N")->check(cs::cli::at_least(1));
+  // The counting subscriber: this program run again by itself.
+  auto* count = app.add_subcommand("count", "(internal) count samples until EXPECT arrived or TIMEOUT_MS passed");
+  count->add_option("expect", count_expect, "how many samples to wait for")->type_name("EXPECT");
+  count->add_option("timeout_ms", count_timeout_ms, "how long to wait")->type_name("TIMEOUT_MS");
+  if (auto code = app.parse_command_line(argc, argv)) return *code;
+  if (count->parsed()) return count_mode(count_expect, count_timeout_ms);
   const std::string partition = "bench-" + std::to_string(getpid());
   setenv("CHASSIS_DDS_DOMAIN", "230", 1);
   setenv("CHASSIS_DDS_PARTITION", partition.c_str(), 1);
@@ -114,7 +109,7 @@ int main(int argc, char** argv) {
   const std::string self = cs::testing::bin("logger_bench");
   std::printf("| target msg/s | published | pub msg/s | recorded | recorder msg/s | counted | subscriber msg/s | loss rec/sub | ratio rec/sub | file |\n");
   std::printf("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
-  for (const long rate : parse_rates(rates)) {
+  for (const long rate : rates) {
     const long n_total = static_cast<long>(rate * seconds);
     const std::string file = out_dir + "/logger_bench_" + std::to_string(rate) + ".mcap";
     cs::testing::Process counter({self, "count", std::to_string(n_total), "120000"});
@@ -122,7 +117,7 @@ int main(int argc, char** argv) {
                               compression, "--quiet", "--reader-depth", "4096"});
     if (!counter.wait_for_output("ready", 20s) || !rec.wait_for_output("logger ready", 20s)) {
       std::fprintf(stderr, "start-up failed\n%s\n%s\n", counter.output().c_str(), rec.output().c_str());
-      return 1;
+      return exit_code::kFailure;
     }
     dds::Participant p(options("bench_pub"));
     dds::Writer<cs::msg::WheelState> w(p, kTopic, bench_qos());
@@ -178,5 +173,5 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
     std::remove(file.c_str());
   }
-  return 0;
+  return exit_code::kOk;
 }

@@ -17,11 +17,14 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 #include <thread>
 
+#include "chassis/cli/cli.hpp"
+#include "chassis/core/exit_code.hpp"
 #include "chassis/rt/periodic_loop.hpp"
 
 namespace {
@@ -41,57 +44,29 @@ struct Arguments {
   bool dma_latency = true;
 };
 
-constexpr const char* kUsage =
-    "usage: rt_loop_bench [--period-us N] [--duration-s N] [--priority 0..99] [--cpu N]\n"
-    "                     [--histogram] [--no-dma-latency]\n"
-    "  --period-us     loop period in microseconds (default 1000)\n"
-    "  --duration-s    run time in seconds; cycles = duration / period (default 60)\n"
-    "  --priority      SCHED_FIFO priority, 0 = normal scheduling (default 80)\n"
-    "  --cpu           pin the loop thread to this cpu (default: not pinned)\n"
-    "  --histogram     print the 1 us latency histogram, as cyclictest -h 2000 does\n"
-    "  --no-dma-latency  do not hold /dev/cpu_dma_latency at 0 us (cyclictest --laptop)\n";
-
-long parse_number(std::string_view flag, const char* text, long lo, long hi) {
-  char* end = nullptr;
-  errno = 0;
-  const long value = std::strtol(text, &end, 10);
-  if (errno != 0 || end == text || *end != '\0' || value < lo || value > hi) {
-    throw std::invalid_argument(std::string(flag) + ": expected an integer in " + std::to_string(lo) + ".." +
-                                std::to_string(hi) + ", got '" + text + "'");
-  }
-  return value;
+// An integer option within [lo, hi].
+CLI::Option* integer(CLI::Option* o, long lo, long hi) {
+  return o->check(chassis::cli::in_range(static_cast<double>(lo), static_cast<double>(hi)));
 }
 
-Arguments parse(int argc, char** argv) {
-  Arguments a;
-  for (int i = 1; i < argc; ++i) {
-    const std::string_view flag = argv[i];
-    const auto value = [&]() -> const char* {
-      if (i + 1 >= argc) {
-        throw std::invalid_argument(std::string(flag) + ": missing value");
-      }
-      return argv[++i];
-    };
-    if (flag == "--period-us") {
-      a.period_us = parse_number(flag, value(), 1, 10'000'000);
-    } else if (flag == "--duration-s") {
-      a.duration_s = parse_number(flag, value(), 1, 86'400);
-    } else if (flag == "--priority") {
-      a.priority = static_cast<int>(parse_number(flag, value(), 0, 99));
-    } else if (flag == "--cpu") {
-      a.cpu = static_cast<int>(parse_number(flag, value(), 0, 1023));
-    } else if (flag == "--histogram") {
-      a.histogram = true;
-    } else if (flag == "--no-dma-latency") {
-      a.dma_latency = false;
-    } else if (flag == "--help" || flag == "-h") {
-      std::fputs(kUsage, stdout);
-      std::exit(0);
-    } else {
-      throw std::invalid_argument("unknown option '" + std::string(flag) + "'");
-    }
-  }
-  return a;
+// The command line, or the exit code to return at once (--help, a usage error).
+std::optional<int> parse(int argc, char** argv, Arguments& a) {
+  chassis::cli::App app("rt_loop_bench", "rt_loop_bench — the RT loop's wake-up latency, measured as cyclictest does");
+  integer(app.add_option("--period-us", a.period_us, "loop period in microseconds (default 1000)")->type_name("N"), 1,
+          10'000'000);
+  integer(app.add_option("--duration-s", a.duration_s, "run time in seconds; cycles = duration / period (default 60)")
+              ->type_name("N"),
+          1, 86'400);
+  integer(app.add_option("--priority", a.priority, "SCHED_FIFO priority, 0 = normal scheduling (default 80)")
+              ->type_name("0..99"),
+          0, 99);
+  integer(app.add_option("--cpu", a.cpu, "pin the loop thread to this cpu (default: not pinned)")->type_name("N"), 0, 1023);
+  app.add_flag("--histogram", a.histogram, "print the 1 us latency histogram, as cyclictest -h 2000 does");
+  bool no_dma = false;
+  app.add_flag("--no-dma-latency", no_dma, "do not hold /dev/cpu_dma_latency at 0 us (cyclictest --laptop)");
+  if (auto code = app.parse_command_line(argc, argv)) return code;
+  a.dma_latency = !no_dma;
+  return std::nullopt;
 }
 
 // What cyclictest does by default: a PM QoS request that keeps the CPUs out
@@ -130,12 +105,7 @@ void print_histogram(const Distribution& d) {
 
 int main(int argc, char** argv) {
   Arguments args;
-  try {
-    args = parse(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "rt_loop_bench: %s\n%s", e.what(), kUsage);
-    return 2;
-  }
+  if (auto code = parse(argc, argv, args)) return *code;
   const std::uint64_t cycles =
       static_cast<std::uint64_t>(args.duration_s) * 1'000'000ULL / static_cast<std::uint64_t>(args.period_us);
 
@@ -194,10 +164,10 @@ int main(int argc, char** argv) {
         us(s.compute.max_ns));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rt_loop_bench: %s\n", e.what());
-    return 1;
+    return chassis::exit_code::kFailure;
   }
   if (dma_fd >= 0) {
     close(dma_fd);
   }
-  return g_interrupted.load() ? 130 : 0;
+  return g_interrupted.load() ? chassis::exit_code::kInterrupted : chassis::exit_code::kOk;
 }

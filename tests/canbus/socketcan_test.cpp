@@ -22,15 +22,12 @@
 
 #include "chassis/can/error_frame.hpp"
 #include "chassis/can/socketcan.hpp"
+#include "chassis/core/clock.hpp"
 
 namespace chassis::can {
 namespace {
 
-std::int64_t mono_ns() {
-  timespec t{};
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return std::int64_t{t.tv_sec} * 1'000'000'000 + t.tv_nsec;
-}
+std::int64_t mono_ns() { return clock::monotonic_ns(); }
 
 std::string iface(const char* var, const char* fallback) {
   const char* v = std::getenv(var);

@@ -1,6 +1,6 @@
 # Multi-process tests: real executables over real DDS.
 add_executable(dds_probe dds_probe.cpp)
-target_link_libraries(dds_probe PRIVATE chassis::options chassis::dds chassis::test_support)
+target_link_libraries(dds_probe PRIVATE chassis::options chassis::cli chassis::dds chassis::test_support)
 set_target_properties(dds_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/tests")
 
 chassis_test(dds_interop_test SOURCES dds_interop_test.cpp LIBS chassis::test_support LABELS integration)
@@ -20,7 +20,7 @@ target_compile_definitions(sim_test PRIVATE CHASSIS_DEPLOY_DIR="${CHASSIS_DEPLOY
 # The logger: recording, crash safety, replay, inspection (logger_test), and
 # the recording read by Foxglove's own libraries (logger_js_test, needs Node.js).
 add_executable(logger_traffic logger_traffic.cpp)
-target_link_libraries(logger_traffic PRIVATE chassis::options chassis::dds chassis::service chassis::core chassis::test_support)
+target_link_libraries(logger_traffic PRIVATE chassis::options chassis::cli chassis::dds chassis::service chassis::core chassis::test_support)
 set_target_properties(logger_traffic PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/tests")
 chassis_test(logger_test SOURCES logger_test.cpp
              LIBS chassis::mcap chassis::dds chassis::service chassis::core chassis::test_support LABELS integration)

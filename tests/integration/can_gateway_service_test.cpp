@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "chassis/can/socketcan.hpp"
+#include "chassis/core/exit_code.hpp"
 #include "chassis/testing/process.hpp"
 
 namespace chassis {
@@ -27,7 +28,7 @@ TEST(CanGatewayService, OverloadedBusIsRefusedSayingByHowMuch) {
   const auto cfg = dir.write("gw.yaml", "bus: socketcan:nocan9\nbitrate_bps: 125000\ndrives: " +
                                             testing::source_path("deploy/drives/chassis_cia402.yaml") + "\nrate_hz: 100\n");
   Process p({testing::bin("can_gateway"), "--config", cfg}, testing::isolate_dds().env());
-  EXPECT_EQ(p.wait(20s), 78) << p.output();
+  EXPECT_EQ(p.wait(20s), exit_code::kConfig) << p.output();
   EXPECT_NE(p.output().find(cfg + ":4: rate_hz: this configuration would load the bus to 129.4 %, 59.4 points over the 70 % limit"),
             std::string::npos)
       << p.output();
@@ -47,7 +48,7 @@ TEST(CanGatewayService, MistakeInAProfileIsNamedInTheProfile) {
                                              "  - {name: d, node_id: 4, wheel: 3, direction: 1, gear_ratio: 30}\n");
   const auto cfg = dir.write("gw.yaml", gateway_config(list));
   Process p({testing::bin("can_gateway"), "--config", cfg}, testing::isolate_dds().env());
-  EXPECT_EQ(p.wait(20s), 78) << p.output();
+  EXPECT_EQ(p.wait(20s), exit_code::kConfig) << p.output();
   EXPECT_NE(p.output().find(profile + ":9: rpdo[0].fields[1].unit: expected a unit: 1, rpm, rad/s"), std::string::npos)
       << p.output();
 }
@@ -57,7 +58,7 @@ TEST(CanGatewayService, UnknownKeyIsAnError) {
   const auto cfg = dir.write("gw.yaml", gateway_config(testing::source_path("deploy/drives/chassis_cia402.yaml"),
                                                        "command_timeout: 100\n"));
   Process p({testing::bin("can_gateway"), "--config", cfg}, testing::isolate_dds().env());
-  EXPECT_EQ(p.wait(20s), 78) << p.output();
+  EXPECT_EQ(p.wait(20s), exit_code::kConfig) << p.output();
   EXPECT_NE(p.output().find(":5: command_timeout: unknown key"), std::string::npos)
       << p.output();
 }
@@ -66,7 +67,7 @@ TEST(CanGatewayService, MissingBusSaysWhatIsMissing) {
   testing::TempDir dir;
   const auto cfg = dir.write("gw.yaml", gateway_config(testing::source_path("deploy/drives/chassis_cia402.yaml")));
   Process p({testing::bin("can_gateway"), "--config", cfg}, testing::isolate_dds().env());
-  EXPECT_EQ(p.wait(20s), 69) << p.output();
+  EXPECT_EQ(p.wait(20s), exit_code::kUnavailable) << p.output();
   if (can::socketcan_available()) {
     EXPECT_NE(p.output().find("no network interface 'nocan9'"), std::string::npos) << p.output();
   } else {
@@ -82,7 +83,7 @@ TEST(CanGatewayService, ShippedConfigurationsLoad) {
                         "deploy/config/can_gateway_vcan.yaml"}) {
     if (can::socketcan_available()) GTEST_SKIP() << "this kernel has CAN: the shipped interfaces may exist";
     Process p({testing::bin("can_gateway"), "--config", testing::source_path(c)}, testing::isolate_dds().env());
-    EXPECT_EQ(p.wait(20s), 69) << c << "\n" << p.output();
+    EXPECT_EQ(p.wait(20s), exit_code::kUnavailable) << c << "\n" << p.output();
     EXPECT_NE(p.output().find("bus load"), std::string::npos) << c << "\n" << p.output();
   }
 }
@@ -106,7 +107,7 @@ TEST(SimCanMode, DriveListWithAnotherGearboxIsRefused) {
   sim.replace(sim.find("drive: drive_curtis1236.yaml"), 28, "drive: " + testing::source_path("deploy/sim/drive_curtis1236.yaml"));
   const auto cfg = dir.write("sim.yaml", sim);
   Process p({testing::bin("sim"), "--config", cfg}, testing::isolate_dds().env());
-  EXPECT_EQ(p.wait(20s), 78) << p.output();
+  EXPECT_EQ(p.wait(20s), exit_code::kConfig) << p.output();
   EXPECT_NE(p.output().find("can.drives: drive 'w0' has gear_ratio 24, the simulated drive's gearbox.ratio is 30"),
             std::string::npos)
       << p.output();

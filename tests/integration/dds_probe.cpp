@@ -27,8 +27,11 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <variant>
 #include <vector>
 
+#include "chassis/cli/cli.hpp"
+#include "chassis/core/exit_code.hpp"
 #include "chassis/dds/dds.hpp"
 #include "chassis/testing/pattern.hpp"
 
@@ -36,6 +39,8 @@ using namespace std::chrono_literals;
 namespace dds = chassis::dds;
 namespace msg = chassis::msg;
 namespace testing = chassis::testing;
+namespace cli = chassis::cli;
+namespace exit_code = chassis::exit_code;
 
 namespace {
 
@@ -54,42 +59,25 @@ struct Args {
   int lease_ms = 500;
 };
 
-[[noreturn]] void usage(const char* why) {
-  std::fprintf(stderr, "dds_probe: %s\nusage: dds_probe send|receive|heartbeat|watch --vendor fastdds|cyclonedds ...\n",
-               why);
-  std::exit(64);
-}
-
-Args parse(int argc, char** argv) {
-  if (argc < 2) usage("missing mode");
+// The command line, or the exit code to return at once (--help, a usage error).
+std::variant<Args, int> parse(int argc, char** argv) {
   Args a;
-  a.mode = argv[1];
-  for (int i = 2; i < argc; ++i) {
-    std::string k = argv[i];
-    if (i + 1 >= argc) usage(("missing value for " + k).c_str());
-    std::string v = argv[++i];
-    if (k == "--vendor") {
-      auto vendor = dds::parse_vendor(v);
-      if (!vendor) usage("unknown vendor");
-      a.vendor = *vendor;
-    } else if (k == "--count") {
-      a.count = std::stoi(v);
-    } else if (k == "--hold-ms") {
-      a.hold_ms = std::stoi(v);
-    } else if (k == "--timeout-ms") {
-      a.timeout_ms = std::stoi(v);
-    } else if (k == "--rate-hz") {
-      a.rate_hz = std::stoi(v);
-    } else if (k == "--for-ms") {
-      a.for_ms = std::stoi(v);
-    } else if (k == "--deadline-ms") {
-      a.deadline_ms = std::stoi(v);
-    } else if (k == "--lease-ms") {
-      a.lease_ms = std::stoi(v);
-    } else {
-      usage(("unknown option " + k).c_str());
-    }
-  }
+  std::string vendor = "cyclonedds";
+  cli::App app("dds_probe", "dds_probe — a DDS peer for the interop tests (see the head of dds_probe.cpp)");
+  app.add_option("mode", a.mode, "send, receive, heartbeat or watch")
+      ->type_name("MODE")
+      ->required()
+      ->check(cli::one_of({"send", "receive", "heartbeat", "watch"}));
+  app.add_option("--vendor", vendor, "fastdds or cyclonedds")->type_name("V")->check(cli::one_of({"fastdds", "cyclonedds"}));
+  app.add_option("--count", a.count, "samples per type")->type_name("N");
+  app.add_option("--hold-ms", a.hold_ms, "send: how long to keep publishing")->type_name("T");
+  app.add_option("--timeout-ms", a.timeout_ms, "receive, watch: how long to wait")->type_name("T");
+  app.add_option("--rate-hz", a.rate_hz, "heartbeat: write rate")->type_name("R")->check(cli::positive());
+  app.add_option("--for-ms", a.for_ms, "heartbeat: how long to write")->type_name("T");
+  app.add_option("--deadline-ms", a.deadline_ms, "the QoS deadline")->type_name("D");
+  app.add_option("--lease-ms", a.lease_ms, "the liveliness lease")->type_name("L");
+  if (auto code = app.parse_command_line(argc, argv)) return *code;
+  a.vendor = *dds::parse_vendor(vendor);
   return a;
 }
 
@@ -100,6 +88,9 @@ dds::Participant make_participant(const Args& a) {
 }
 
 constexpr std::uint64_t kStateSeed = 777;
+// receive's verdicts (the head of this file).
+constexpr int kExitMismatch = exit_code::kFailure;
+constexpr int kExitMissing = 2;
 
 std::string short_name(std::string_view type) { return std::string(type.substr(type.rfind(':') + 1)); }
 std::string latched_topic(std::string_view type) { return "probe/latched/" + short_name(type); }
@@ -135,7 +126,7 @@ int run_send(const Args& a) {
     for (auto& e : entries) e.publish_state();
     std::this_thread::sleep_for(20ms);
   }
-  return 0;
+  return exit_code::kOk;
 }
 
 int run_receive(const Args& a) {
@@ -193,14 +184,14 @@ int run_receive(const Args& a) {
     std::this_thread::sleep_for(10ms);
   }
   readers.clear();  // no more callbacks
-  int rc = 0;
+  int rc = exit_code::kOk;
   for (auto& r : results) {
     if (!r->errors.empty()) {
       std::printf("MISMATCH %s\n%s", r->name.c_str(), r->errors.c_str());
-      rc = 1;
+      rc = kExitMismatch;
     } else if (r->latched_ok != a.count || r->state_ok < 3) {
       std::printf("MISSING %s latched=%d/%d state=%d\n", r->name.c_str(), r->latched_ok, a.count, r->state_ok);
-      if (rc == 0) rc = 2;
+      if (rc == exit_code::kOk) rc = kExitMissing;
     } else {
       std::printf("OK %s latched=%d state=%d\n", r->name.c_str(), r->latched_ok, r->state_ok);
     }
@@ -232,7 +223,7 @@ int run_heartbeat(const Args& a) {
   std::printf("stopped writing\n");
   std::fflush(stdout);
   while (!g_stop) std::this_thread::sleep_for(20ms);
-  return 0;
+  return exit_code::kOk;
 }
 
 int run_watch(const Args& a) {
@@ -261,7 +252,7 @@ int run_watch(const Args& a) {
   say("ready");
   const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(a.timeout_ms);
   while (!g_stop && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(10ms);
-  return 0;
+  return exit_code::kOk;
 }
 
 }  // namespace
@@ -269,15 +260,16 @@ int run_watch(const Args& a) {
 int main(int argc, char** argv) {
   signal(SIGTERM, on_signal);
   signal(SIGINT, on_signal);
-  const Args a = parse(argc, argv);
+  const auto parsed = parse(argc, argv);
+  if (const int* code = std::get_if<int>(&parsed)) return *code;
+  const Args& a = std::get<Args>(parsed);
   try {
     if (a.mode == "send") return run_send(a);
     if (a.mode == "receive") return run_receive(a);
     if (a.mode == "heartbeat") return run_heartbeat(a);
-    if (a.mode == "watch") return run_watch(a);
+    return run_watch(a);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "dds_probe: %s\n", e.what());
-    return 70;
+    return exit_code::kSoftware;
   }
-  usage("unknown mode");
 }

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <regex>
 
+#include "chassis/core/exit_code.hpp"
 #include "chassis/testing/process.hpp"
 
 namespace chassis {
@@ -29,7 +30,7 @@ TEST(DeployFiles, EveryShippedDeploymentChecksOnEveryHost) {
   EXPECT_GE(files.size(), 7u);
   for (const auto& file : files) {
     Process all({testing::bin("chassis-launch"), file, "--check"});
-    ASSERT_EQ(all.wait(20s), 0) << file << "\n" << all.output();
+    ASSERT_EQ(all.wait(20s), exit_code::kOk) << file << "\n" << all.output();
     std::vector<std::string> hosts;
     const std::string out = all.output();
     const std::regex host_line(R"(host '([^']+)' \()");
@@ -40,12 +41,12 @@ TEST(DeployFiles, EveryShippedDeploymentChecksOnEveryHost) {
     const bool multi = out.find("DDS configuration generated for it") != std::string::npos;
     for (const auto& h : hosts) {
       Process one({testing::bin("chassis-launch"), file, "--check", "--host", h});
-      EXPECT_EQ(one.wait(20s), 0) << file << " --host " << h << "\n" << one.output();
+      EXPECT_EQ(one.wait(20s), exit_code::kOk) << file << " --host " << h << "\n" << one.output();
       EXPECT_NE(one.output().find("host '" + h + "'"), std::string::npos) << one.output();
       if (multi) {
         testing::TempDir dir;
         Process dds({testing::bin("chassis-launch"), file, "--host", h, "--write-dds-config", dir.path()});
-        EXPECT_EQ(dds.wait(20s), 0) << dds.output();
+        EXPECT_EQ(dds.wait(20s), exit_code::kOk) << dds.output();
         EXPECT_TRUE(std::filesystem::exists(dir.path() + "/cyclonedds.xml"));
         EXPECT_TRUE(std::filesystem::exists(dir.path() + "/fastdds.xml"));
       }
@@ -57,7 +58,7 @@ TEST(DeployFiles, EveryShippedDeploymentChecksOnEveryHost) {
 TEST(DeployFiles, AnUnknownHostIsRefusedWithTheListOfHosts) {
   Process p({testing::bin("chassis-launch"), testing::source_path("deploy/three_hosts.yaml"), "--check", "--host",
              "elsewhere"});
-  EXPECT_EQ(p.wait(20s), 78) << p.output();
+  EXPECT_EQ(p.wait(20s), exit_code::kConfig) << p.output();
   EXPECT_NE(p.output().find("no host 'elsewhere' (hosts: controller, planning, logging)"), std::string::npos)
       << p.output();
 }

@@ -6,6 +6,7 @@
 #include <mutex>
 #include <thread>
 
+#include "chassis/core/exit_code.hpp"
 #include "chassis/dds/dds.hpp"
 #include "chassis/service/service.hpp"
 #include "chassis/service/topics.hpp"
@@ -35,7 +36,7 @@ TEST(DistributorService, WrongTypeNamesFileLineAndKey) {
   testing::TempDir dir;
   const auto cfg = dir.write("distributor.yaml", config_text("fast"));
   Process p({testing::bin("distributor"), "--config", cfg}, testing::isolate_dds().env());
-  EXPECT_EQ(p.wait(20s), 78) << p.output();
+  EXPECT_EQ(p.wait(20s), exit_code::kConfig) << p.output();
   EXPECT_NE(p.output().find(cfg + ":3: limits.max_speed_mps: expected a number > 0, got 'fast'"), std::string::npos)
       << p.output();
 }
@@ -44,14 +45,14 @@ TEST(DistributorService, UnknownKeyIsAnError) {
   testing::TempDir dir;
   const auto cfg = dir.write("distributor.yaml", config_text("3.0", "setpoint_timeout_msec: 100\n"));
   Process p({testing::bin("distributor"), "--config", cfg}, testing::isolate_dds().env());
-  EXPECT_EQ(p.wait(20s), 78) << p.output();
+  EXPECT_EQ(p.wait(20s), exit_code::kConfig) << p.output();
   EXPECT_NE(p.output().find(":8: setpoint_timeout_msec: unknown key"), std::string::npos) << p.output();
   EXPECT_NE(p.output().find("setpoint_timeout_ms"), std::string::npos) << "no suggestion\n" << p.output();
 }
 
 TEST(DistributorService, MissingConfigFileIsAnError) {
   Process p({testing::bin("distributor"), "--config", "/nonexistent/d.yaml"}, testing::isolate_dds().env());
-  EXPECT_EQ(p.wait(20s), 78) << p.output();
+  EXPECT_EQ(p.wait(20s), exit_code::kConfig) << p.output();
   EXPECT_NE(p.output().find("/nonexistent/d.yaml"), std::string::npos) << p.output();
 }
 
@@ -135,7 +136,7 @@ TEST(DistributorService, DistributesOverDdsRefusesNaNAndStopsOnSigterm) {
 
   const auto t0 = std::chrono::steady_clock::now();
   svc.signal(SIGTERM);
-  EXPECT_EQ(svc.wait(5s), 0) << svc.output();
+  EXPECT_EQ(svc.wait(5s), exit_code::kOk) << svc.output();
   EXPECT_LT(std::chrono::steady_clock::now() - t0, 3s);
 }
 

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "chassis/core/clock.hpp"
+#include "chassis/core/exit_code.hpp"
 #include "chassis/dds/dds.hpp"
 #include "chassis/service/topics.hpp"
 #include "chassis/testing/process.hpp"
@@ -90,7 +91,7 @@ TEST(Health, StatusShowsServicesAMissingOneAndARestart) {
   EXPECT_TRUE(std::regex_search(r.out, std::regex(R"(distributor\s+up\s+up\s+\d+\s+\S+\s+1\s)"))) << r.out;
 
   launch.signal(SIGINT);
-  EXPECT_EQ(launch.wait(15s), 0) << launch.output();
+  EXPECT_EQ(launch.wait(15s), exit_code::kOk) << launch.output();
 }
 
 TEST(Health, AHostWhoseClockIsOffIsFlaggedByTheLauncherAndTheStatus) {
@@ -148,7 +149,7 @@ TEST(Health, AHostWhoseClockIsOffIsFlaggedByTheLauncherAndTheStatus) {
   EXPECT_TRUE(std::regex_search(r.out, std::regex(R"(host local.*clock [+-]0\.\d\d ms)"))) << r.out;
 
   launch.signal(SIGINT);
-  EXPECT_EQ(launch.wait(15s), 0) << launch.output();
+  EXPECT_EQ(launch.wait(15s), exit_code::kOk) << launch.output();
 }
 
 }  // namespace

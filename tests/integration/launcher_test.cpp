@@ -8,6 +8,7 @@
 #include <fstream>
 #include <thread>
 
+#include "chassis/core/exit_code.hpp"
 #include "chassis/testing/process.hpp"
 
 namespace chassis {
@@ -40,7 +41,7 @@ TEST(Launcher, UnknownKeyNamesFileLineAndKey) {
   const auto file = dir.write("deploy.yaml", deployment("  distributor:\n    host: local\n    config: d.yaml\n"
                                                         "    restrat: always\n"));
   Process p({testing::bin("chassis-launch"), file, "--check"});
-  EXPECT_EQ(p.wait(10s), 78) << p.output();
+  EXPECT_EQ(p.wait(10s), exit_code::kConfig) << p.output();
   EXPECT_NE(p.output().find(file + ":8: services.distributor.restrat: unknown key (did you mean 'restart'?)"),
             std::string::npos)
       << p.output();
@@ -67,7 +68,7 @@ TEST(Launcher, BadValuesAreNamed) {
   for (const auto& c : cases) {
     const auto file = dir.write("deploy.yaml", deployment(c.services));
     Process p({testing::bin("chassis-launch"), file, "--check"});
-    EXPECT_EQ(p.wait(10s), 78) << c.services << p.output();
+    EXPECT_EQ(p.wait(10s), exit_code::kConfig) << c.services << p.output();
     EXPECT_NE(p.output().find(c.expected), std::string::npos) << c.expected << "\n" << p.output();
   }
 }
@@ -103,7 +104,7 @@ TEST(Launcher, RestartsACrashedServiceAndLeavesNothingBehindAfterCtrlC) {
 
   // Ctrl-C: everything stops, nothing is left.
   launch.signal(SIGINT);
-  EXPECT_EQ(launch.wait(15s), 0) << launch.output();
+  EXPECT_EQ(launch.wait(15s), exit_code::kOk) << launch.output();
   for (int pid : pids) EXPECT_FALSE(alive(pid)) << "pid " << pid << " survived\n" << launch.output();
   // Logs were kept per service.
   std::ifstream log(dir.path() + "/logs/distributor.log");
@@ -119,7 +120,7 @@ TEST(Launcher, ServiceThatNeverComesUpFailsTheLaunchWithItsLog) {
                                                         "    max_restarts: 1\n    restart_delay_ms: 50\n"));
   Process launch({testing::bin("chassis-launch"), file, "--log-dir", dir.path() + "/logs", "--no-color"},
                  testing::isolate_dds().env());
-  EXPECT_EQ(launch.wait(30s), 1) << launch.output();
+  EXPECT_EQ(launch.wait(30s), exit_code::kFailure) << launch.output();
   EXPECT_NE(launch.output().find("exited with status 78"), std::string::npos) << launch.output();
   EXPECT_NE(launch.output().find("/nonexistent.yaml"), std::string::npos) << launch.output();
 }

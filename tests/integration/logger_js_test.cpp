@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "chassis/core/exit_code.hpp"
 #include "chassis/testing/process.hpp"
 
 namespace chassis {
@@ -57,7 +58,7 @@ TEST_P(LoggerJs, FoxgloveLibrariesDecodeEveryMessageToThePublishedValues) {
   Process traffic({testing::test_bin("logger_traffic"), "patterns", "--for-ms", "3000", "--rate-hz", "20", "--expected",
                    expected},
                   iso.env());
-  ASSERT_EQ(traffic.wait(30s), 0) << traffic.output();
+  ASSERT_EQ(traffic.wait(30s), exit_code::kOk) << traffic.output();
   std::this_thread::sleep_for(500ms);
   ASSERT_EQ(rec.stop(), 0) << rec.output();
   Process check({node, js + "/decode_recording.mjs", file, expected, "--min-per-channel", "20"});

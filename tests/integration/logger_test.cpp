@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "chassis/core/clock.hpp"
+#include "chassis/core/exit_code.hpp"
 #include "chassis/dds/dds.hpp"
 #include "chassis/mcap/mcap.hpp"
 #include "chassis/service/topics.hpp"
@@ -71,7 +72,7 @@ TEST_F(Logger, RoundTripIsByteForByteWithTimingKept) {
   ASSERT_TRUE(rec1.wait_for_output("logger ready", 20s)) << rec1.output();
   std::this_thread::sleep_for(1s);
   Process traffic({testing::test_bin("logger_traffic"), "stack", "--for-ms", "4000"}, iso.env());
-  EXPECT_EQ(traffic.wait(30s), 0) << traffic.output();
+  EXPECT_EQ(traffic.wait(30s), exit_code::kOk) << traffic.output();
   std::this_thread::sleep_for(500ms);
   EXPECT_EQ(rec1.stop(), 0) << rec1.output();
   EXPECT_EQ(dist.stop(), 0) << dist.output();
@@ -87,7 +88,7 @@ TEST_F(Logger, RoundTripIsByteForByteWithTimingKept) {
   Process replay({testing::bin("logger"), "replay", path("first.mcap"), "--wait-for-readers", "10", "--delay", "1",
                   "--quiet", "--no-keyboard"},
                  iso.env());
-  EXPECT_EQ(replay.wait(60s), 0) << replay.output();
+  EXPECT_EQ(replay.wait(60s), exit_code::kOk) << replay.output();
   std::this_thread::sleep_for(500ms);
   EXPECT_EQ(rec2.stop(), 0) << rec2.output();
   const auto second = read_by_topic(path("second.mcap"));
@@ -127,8 +128,8 @@ TEST_F(Logger, RecordsTypesItDoesNotKnowAndInfoAndExportWork) {
   ASSERT_TRUE(rec.wait_for_output("logger ready", 20s)) << rec.output();
   Process unknown({testing::test_bin("logger_traffic"), "unknown", "--for-ms", "2500"}, iso.env());
   Process patterns({testing::test_bin("logger_traffic"), "patterns", "--for-ms", "2500", "--rate-hz", "20"}, iso.env());
-  EXPECT_EQ(unknown.wait(30s), 0) << unknown.output();
-  EXPECT_EQ(patterns.wait(30s), 0) << patterns.output();
+  EXPECT_EQ(unknown.wait(30s), exit_code::kOk) << unknown.output();
+  EXPECT_EQ(patterns.wait(30s), exit_code::kOk) << patterns.output();
   std::this_thread::sleep_for(300ms);
   EXPECT_EQ(rec.stop(), 0) << rec.output();
   {
@@ -148,14 +149,14 @@ TEST_F(Logger, RecordsTypesItDoesNotKnowAndInfoAndExportWork) {
     for (const auto& [id, s] : r.schemas()) EXPECT_EQ(s.encoding, "omgidl");
   }
   Process info({testing::bin("logger"), "info", path("u.mcap")});
-  EXPECT_EQ(info.wait(20s), 0) << info.output();
+  EXPECT_EQ(info.wait(20s), exit_code::kOk) << info.output();
   for (const char* s : {"zstd: [", "test/unknown", "other::Counter [no schema]", "chassis::WheelState [omgidl]",
                         "best_effort", "summary:     yes"}) {
     if (std::string(s) == "best_effort") continue;  // every test/ topic is reliable
     EXPECT_TRUE(info.wait_for_output(s, 3s)) << s << "\n" << info.output();
   }
   Process exp({testing::bin("logger"), "export", path("u.mcap"), "--topics", "test/WheelState", "-o", path("csv")});
-  EXPECT_EQ(exp.wait(20s), 0) << exp.output();
+  EXPECT_EQ(exp.wait(20s), exit_code::kOk) << exp.output();
   std::ifstream csv(path("csv/test_WheelState.csv"));
   std::string header, row;
   std::getline(csv, header);
@@ -164,7 +165,7 @@ TEST_F(Logger, RecordsTypesItDoesNotKnowAndInfoAndExportWork) {
   EXPECT_EQ(std::count(row.begin(), row.end(), ','), std::count(header.begin(), header.end(), ','));
   // A channel without a schema cannot be exported: said, not crashed.
   Process bad({testing::bin("logger"), "export", path("u.mcap"), "--topics", "test/unknown", "-o", path("csv")});
-  EXPECT_EQ(bad.wait(20s), 70) << bad.output();
+  EXPECT_EQ(bad.wait(20s), exit_code::kSoftware) << bad.output();
   EXPECT_TRUE(bad.wait_for_output("('test/unknown') has no schema", 3s)) << bad.output();
 }
 
@@ -193,10 +194,10 @@ TEST_F(Logger, SigkillLosesAtMostTheLastChunkIntervalAndRecoverSalvages) {
 
   // info says what happened and where; recover rewrites it whole.
   Process info({testing::bin("logger"), "info", path("k.mcap")});
-  EXPECT_EQ(info.wait(20s), 0) << info.output();
+  EXPECT_EQ(info.wait(20s), exit_code::kOk) << info.output();
   EXPECT_TRUE(info.wait_for_output("readable up to offset " + std::to_string(r.damage()->offset), 3s)) << info.output();
   Process recover({testing::bin("logger"), "recover", path("k.mcap")});
-  EXPECT_EQ(recover.wait(20s), 0) << recover.output();
+  EXPECT_EQ(recover.wait(20s), exit_code::kOk) << recover.output();
   mcap::Reader fixed(path("k.recovered.mcap"));
   EXPECT_TRUE(fixed.has_summary());
   EXPECT_EQ(fixed.statistics().message_count, st.message_count);
@@ -208,7 +209,7 @@ TEST_F(Logger, TruncatedAndCorruptFilesAreClearErrorsWithOffsets) {
   Process rec(logger_record(path("c.mcap"), {"--topics", "test/*", "--chunk-size-kib", "16", "--quiet"}), iso.env());
   ASSERT_TRUE(rec.wait_for_output("logger ready", 20s)) << rec.output();
   Process patterns({testing::test_bin("logger_traffic"), "patterns", "--for-ms", "2500", "--rate-hz", "50"}, iso.env());
-  EXPECT_EQ(patterns.wait(30s), 0);
+  EXPECT_EQ(patterns.wait(30s), exit_code::kOk);
   std::this_thread::sleep_for(300ms);
   EXPECT_EQ(rec.stop(), 0) << rec.output();
   std::vector<mcap::ChunkIndex> chunks;
@@ -224,7 +225,7 @@ TEST_F(Logger, TruncatedAndCorruptFilesAreClearErrorsWithOffsets) {
   const auto cut = chunks[3].chunk_start_offset + chunks[3].chunk_length / 2;
   std::ofstream(path("t.mcap"), std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(cut));
   Process info({testing::bin("logger"), "info", path("t.mcap")});
-  EXPECT_EQ(info.wait(20s), 0) << info.output();
+  EXPECT_EQ(info.wait(20s), exit_code::kOk) << info.output();
   EXPECT_TRUE(info.wait_for_output("readable up to offset " + std::to_string(chunks[3].chunk_start_offset), 3s))
       << info.output();
   EXPECT_TRUE(info.wait_for_output("truncated", 3s)) << info.output();
@@ -235,10 +236,10 @@ TEST_F(Logger, TruncatedAndCorruptFilesAreClearErrorsWithOffsets) {
   broken[broken.size() - 40] ^= 0x40;  // and the summary, so its CRC fails too
   std::ofstream(path("b.mcap"), std::ios::binary).write(broken.data(), static_cast<std::streamsize>(broken.size()));
   Process exp({testing::bin("logger"), "export", path("b.mcap"), "--topics", "test/*", "-o", path("csv")});
-  EXPECT_EQ(exp.wait(20s), 65) << exp.output();
+  EXPECT_EQ(exp.wait(20s), exit_code::kData) << exp.output();
   EXPECT_TRUE(exp.wait_for_output("offset " + std::to_string(chunks[2].chunk_start_offset), 3s)) << exp.output();
   Process recover({testing::bin("logger"), "recover", path("b.mcap"), "-o", path("b2.mcap")});
-  EXPECT_EQ(recover.wait(20s), 0) << recover.output();
+  EXPECT_EQ(recover.wait(20s), exit_code::kOk) << recover.output();
   EXPECT_TRUE(recover.wait_for_output("problem at offset " + std::to_string(chunks[2].chunk_start_offset), 3s))
       << recover.output();
   EXPECT_TRUE(recover.wait_for_output("(1 dropped)", 3s)) << recover.output();
@@ -252,11 +253,11 @@ TEST_F(Logger, BadInputIsAClearErrorNeverACrash) {
   const auto bag = dir.write("x.bag", "#ROSBAG V2.0\n....");
   for (const char* cmd : {"info", "recover"}) {
     Process p({testing::bin("logger"), cmd, bag});
-    EXPECT_EQ(p.wait(20s), 65) << cmd << ": " << p.output();
+    EXPECT_EQ(p.wait(20s), exit_code::kData) << cmd << ": " << p.output();
     EXPECT_TRUE(p.wait_for_output("x.bag: offset 0: not an MCAP file", 3s)) << p.output();
   }
   Process rp({testing::bin("logger"), "replay", bag, "--quiet", "--no-keyboard"}, iso.env());
-  EXPECT_EQ(rp.wait(20s), 65) << rp.output();
+  EXPECT_EQ(rp.wait(20s), exit_code::kData) << rp.output();
   EXPECT_TRUE(rp.wait_for_output("not an MCAP file", 3s)) << rp.output();
 
   // Hand-built: a chunk with an unknown compression, a channel with a missing schema.
@@ -298,19 +299,19 @@ TEST_F(Logger, BadInputIsAClearErrorNeverACrash) {
   };
   const auto comp = build("comp.mcap", true);
   Process ic({testing::bin("logger"), "info", comp});
-  EXPECT_EQ(ic.wait(20s), 65) << ic.output();
+  EXPECT_EQ(ic.wait(20s), exit_code::kData) << ic.output();
   EXPECT_TRUE(ic.wait_for_output("unknown compression 'brotli'", 3s)) << ic.output();
   EXPECT_TRUE(ic.wait_for_output("offset 76", 3s)) << ic.output();
   const auto schema = build("schema.mcap", false);
   Process is({testing::bin("logger"), "info", schema});
-  EXPECT_EQ(is.wait(20s), 65) << is.output();
+  EXPECT_EQ(is.wait(20s), exit_code::kData) << is.output();
   EXPECT_TRUE(is.wait_for_output("refers to schema 9, which the file does not contain", 3s)) << is.output();
   Process ex({testing::bin("logger"), "export", schema, "--topics", "*"});
-  EXPECT_EQ(ex.wait(20s), 70) << ex.output();
+  EXPECT_EQ(ex.wait(20s), exit_code::kSoftware) << ex.output();
   EXPECT_TRUE(ex.wait_for_output("refers to schema 9", 3s)) << ex.output();
   // Usage errors.
   Process u({testing::bin("logger"), "record", "--compression", "brotli"}, iso.env());
-  EXPECT_EQ(u.wait(20s), 64) << u.output();
+  EXPECT_EQ(u.wait(20s), exit_code::kUsage) << u.output();
   EXPECT_TRUE(u.wait_for_output("expected zstd, lz4 or none, got 'brotli'", 3s)) << u.output();
 }
 
@@ -394,7 +395,7 @@ TEST_F(Logger, ReplayFilterRemapRatePauseAndResumeOverTheControlTopic) {
     Process rec(logger_record(path("src.mcap"), {"--topics", "test/WheelState,test/EStop", "--quiet"}), iso.env());
     ASSERT_TRUE(rec.wait_for_output("logger ready", 20s)) << rec.output();
     Process patterns({testing::test_bin("logger_traffic"), "patterns", "--for-ms", "4000", "--rate-hz", "50"}, iso.env());
-    EXPECT_EQ(patterns.wait(30s), 0);
+    EXPECT_EQ(patterns.wait(30s), exit_code::kOk);
     std::this_thread::sleep_for(300ms);
     EXPECT_EQ(rec.stop(), 0) << rec.output();
   }
@@ -433,7 +434,7 @@ TEST_F(Logger, ReplayFilterRemapRatePauseAndResumeOverTheControlTopic) {
   }
   c.action = msg::ReplayAction::Resume;
   cmd.write(c);
-  EXPECT_EQ(replay.wait(30s), 0) << replay.output();
+  EXPECT_EQ(replay.wait(30s), exit_code::kOk) << replay.output();
   std::this_thread::sleep_for(300ms);
   EXPECT_EQ(rec.stop(), 0) << rec.output();
 
@@ -466,7 +467,7 @@ TEST_F(Logger, RotatesBySizeEveryFileComplete) {
               iso.env());
   ASSERT_TRUE(rec.wait_for_output("logger ready", 20s)) << rec.output();
   Process patterns({testing::test_bin("logger_traffic"), "patterns", "--for-ms", "3000", "--rate-hz", "50"}, iso.env());
-  EXPECT_EQ(patterns.wait(30s), 0);
+  EXPECT_EQ(patterns.wait(30s), exit_code::kOk);
   std::this_thread::sleep_for(300ms);
   EXPECT_EQ(rec.stop(), 0) << rec.output();
   std::vector<std::string> files = {path("rot.mcap")};
@@ -498,7 +499,7 @@ TEST_F(Logger, ReplayAsAServiceFromItsConfigurationStandsInForAPublisher) {
     Process rec(logger_record(path("op.mcap"), {"--topics", "test/OperatorInput", "--quiet"}), iso.env());
     ASSERT_TRUE(rec.wait_for_output("logger ready", 20s)) << rec.output();
     Process patterns({testing::test_bin("logger_traffic"), "patterns", "--for-ms", "2000", "--rate-hz", "50"}, iso.env());
-    EXPECT_EQ(patterns.wait(30s), 0);
+    EXPECT_EQ(patterns.wait(30s), exit_code::kOk);
     std::this_thread::sleep_for(300ms);
     EXPECT_EQ(rec.stop(), 0) << rec.output();
   }
@@ -524,7 +525,7 @@ TEST_F(Logger, ReplayAsAServiceFromItsConfigurationStandsInForAPublisher) {
     got.push_back(in);
   });
   Process replay({testing::bin("logger"), "replay", "--config", cfg, "--name", "teleop_replay"}, iso.env());
-  EXPECT_EQ(replay.wait(40s), 0) << replay.output();
+  EXPECT_EQ(replay.wait(40s), exit_code::kOk) << replay.output();
   std::this_thread::sleep_for(300ms);
   std::lock_guard l(m);
   ASSERT_EQ(got.size(), recorded.size()) << replay.output();
@@ -534,7 +535,7 @@ TEST_F(Logger, ReplayAsAServiceFromItsConfigurationStandsInForAPublisher) {
   // The shipped configuration reads; without its recording it says which file is missing.
   Process shipped({testing::bin("logger"), "replay", "--config", testing::source_path("deploy/config/replay_operator.yaml")},
                   iso.env());
-  EXPECT_EQ(shipped.wait(20s), 65) << shipped.output();
+  EXPECT_EQ(shipped.wait(20s), exit_code::kData) << shipped.output();
   EXPECT_TRUE(shipped.wait_for_output("recordings/operator_input.mcap: cannot open", 3s)) << shipped.output();
 }
 

@@ -24,7 +24,9 @@
 #include <thread>
 #include <vector>
 
+#include "chassis/cli/cli.hpp"
 #include "chassis/core/clock.hpp"
+#include "chassis/core/exit_code.hpp"
 #include "chassis/dds/dds.hpp"
 #include "chassis/service/topics.hpp"
 #include "chassis/testing/pattern.hpp"
@@ -143,7 +145,7 @@ int patterns(int for_ms, int rate_hz, const std::string& expected_path) {
   expected.flush();
   std::printf("done %llu\n", static_cast<unsigned long long>(n));
   std::fflush(stdout);
-  return 0;
+  return chassis::exit_code::kOk;
 }
 
 int stack(int for_ms) {
@@ -182,7 +184,7 @@ int stack(int for_ms) {
   }
   std::printf("done %llu\n", static_cast<unsigned long long>(n));
   std::fflush(stdout);
-  return 0;
+  return chassis::exit_code::kOk;
 }
 
 int unknown(int for_ms) {
@@ -202,40 +204,31 @@ int unknown(int for_ms) {
   }
   std::printf("done %u\n", n);
   std::fflush(stdout);
-  return 0;
+  return chassis::exit_code::kOk;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: logger_traffic patterns|stack|unknown --for-ms T [--rate-hz R] [--expected FILE]\n");
-    return 64;
-  }
-  const std::string mode = argv[1];
+  namespace exit_code = chassis::exit_code;
+  std::string mode;
   int for_ms = 2000, rate_hz = 20;
   std::string expected;
-  for (int i = 2; i + 1 < argc; i += 2) {
-    const std::string k = argv[i];
-    if (k == "--for-ms") {
-      for_ms = std::atoi(argv[i + 1]);
-    } else if (k == "--rate-hz") {
-      rate_hz = std::atoi(argv[i + 1]);
-    } else if (k == "--expected") {
-      expected = argv[i + 1];
-    } else {
-      std::fprintf(stderr, "logger_traffic: unknown option %s\n", k.c_str());
-      return 64;
-    }
-  }
+  chassis::cli::App app("logger_traffic", "logger_traffic — publishes the traffic the logger tests record");
+  app.add_option("mode", mode, "patterns, stack or unknown")
+      ->type_name("MODE")
+      ->required()
+      ->check(chassis::cli::one_of({"patterns", "stack", "unknown"}));
+  app.add_option("--for-ms", for_ms, "how long to publish")->type_name("T");
+  app.add_option("--rate-hz", rate_hz, "patterns: samples per second and topic")->type_name("R");
+  app.add_option("--expected", expected, "patterns: write what was sent into FILE")->type_name("FILE");
+  if (auto code = app.parse_command_line(argc, argv)) return *code;
   try {
     if (mode == "patterns") return patterns(for_ms, std::max(rate_hz, 1), expected);
     if (mode == "stack") return stack(for_ms);
-    if (mode == "unknown") return unknown(for_ms);
+    return unknown(for_ms);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "logger_traffic: %s\n", e.what());
-    return 1;
+    return exit_code::kFailure;
   }
-  std::fprintf(stderr, "logger_traffic: unknown mode %s\n", mode.c_str());
-  return 64;
 }

@@ -1,5 +1,5 @@
 // teleop and the planner as processes over DDS: a silent or failed operator
-// stops the vehicle at the deceleration limit (design §8), a scenario drives
+// stops the vehicle at the deceleration limit (docs/architecture.md §5), a scenario drives
 // a path with odometry feedback, and a recorded game controller goes through
 // the whole operator path (e-stop included).
 //
@@ -16,6 +16,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "chassis/core/exit_code.hpp"
 #include "chassis/kinematics/pose.hpp"
 #include "chassis/service/service.hpp"
 #include "chassis/testing/process.hpp"
@@ -129,20 +130,20 @@ TEST(OperatorServices, ConfigurationErrorsNameFileLineAndKey) {
                        "file: " + testing::source_path("deploy/scenarios/paths.yaml"));
   const auto planner_cfg = dir.write("planner.yaml", planner_text);
   Process planner({testing::bin("planner"), "--config", planner_cfg}, testing::isolate_dds().env());
-  EXPECT_EQ(planner.wait(20s), 78) << planner.output();
+  EXPECT_EQ(planner.wait(20s), exit_code::kConfig) << planner.output();
   EXPECT_NE(planner.output().find(planner_cfg + ":5: input.timeout_msec: unknown key (did you mean 'timeout_ms'?)"),
             std::string::npos) << planner.output();
 
   const auto scenario = dir.write("s.yaml", "steps:\n  - {at_s: 0, mode: omni, vx_mps: \"1 +\"}\nend_s: 5\n");
   const auto teleop_cfg = dir.write("teleop.yaml", "source: scenario\nscenario: {file: " + scenario + "}\n");
   Process teleop({testing::bin("teleop"), "--config", teleop_cfg}, testing::isolate_dds().env());
-  EXPECT_EQ(teleop.wait(20s), 78) << teleop.output();
+  EXPECT_EQ(teleop.wait(20s), exit_code::kConfig) << teleop.output();
   EXPECT_NE(teleop.output().find(scenario + ":2: steps[0].vx_mps: expression '1 +': expression ends too early"),
             std::string::npos) << teleop.output();
 
   const auto wrong = dir.write("t2.yaml", "source: joystick\nkeyboard: {stick: 0.5}\n");
   Process t2({testing::bin("teleop"), "--config", wrong}, testing::isolate_dds().env());
-  EXPECT_EQ(t2.wait(20s), 78) << t2.output();
+  EXPECT_EQ(t2.wait(20s), exit_code::kConfig) << t2.output();
   EXPECT_NE(t2.output().find("source: joystick needs a `joystick:` section"), std::string::npos) << t2.output();
 }
 
@@ -150,7 +151,7 @@ TEST(OperatorServices, KeyboardWithoutATerminalSaysSo) {
   testing::TempDir dir;
   Process t({testing::bin("teleop"), "--config", testing::source_path("deploy/config/teleop-keyboard.yaml")},
             testing::isolate_dds().env());
-  EXPECT_EQ(t.wait(20s), 69) << t.output();
+  EXPECT_EQ(t.wait(20s), exit_code::kUnavailable) << t.output();
   EXPECT_NE(t.output().find("needs a terminal on stdin"), std::string::npos) << t.output();
 }
 

@@ -23,6 +23,8 @@
 #include <string>
 #include <thread>
 
+#include "chassis/cli/cli.hpp"
+#include "chassis/core/exit_code.hpp"
 #include "chassis/dds/dds.hpp"
 #include "chassis/service/service.hpp"
 #include "chassis/service/topics.hpp"
@@ -31,10 +33,10 @@ namespace cs = chassis;
 using namespace std::chrono_literals;
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: netns_operator FIFO\n");
-    return 64;
-  }
+  std::string fifo;
+  cs::cli::App app("netns_operator", "netns_operator — a remote-controlled operator for the multi-host tests");
+  app.add_option("fifo", fifo, "the FIFO the test writes commands to")->type_name("FIFO")->required();
+  if (auto code = app.parse_command_line(argc, argv)) return *code;
   sigset_t set;
   sigemptyset(&set);
   sigaddset(&set, SIGINT);
@@ -42,10 +44,10 @@ int main(int argc, char** argv) {
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
 
   // O_RDWR: the FIFO never reports end-of-file between the test's writes.
-  const int fd = open(argv[1], O_RDWR | O_NONBLOCK);
+  const int fd = open(fifo.c_str(), O_RDWR | O_NONBLOCK);
   if (fd < 0) {
-    std::perror(argv[1]);
-    return 66;
+    std::perror(fifo.c_str());
+    return cs::exit_code::kNoInput;
   }
   cs::dds::Participant p(cs::dds::ParticipantOptions::from_environment("operator@" + cs::service::host_name()));
   auto writer = cs::topics::writer(p, cs::topics::operator_input);
@@ -60,7 +62,7 @@ int main(int argc, char** argv) {
   const timespec period{0, 20'000'000};
   while (true) {
     timespec t = period;
-    if (sigtimedwait(&set, nullptr, &t) >= 0) return 0;
+    if (sigtimedwait(&set, nullptr, &t) >= 0) return cs::exit_code::kOk;
     char buf[256];
     ssize_t n;
     while ((n = read(fd, buf, sizeof buf)) > 0) pending.append(buf, static_cast<std::size_t>(n));

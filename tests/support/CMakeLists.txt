@@ -2,7 +2,7 @@
 add_library(chassis_test_support STATIC process.cpp)
 add_library(chassis::test_support ALIAS chassis_test_support)
 target_include_directories(chassis_test_support PUBLIC .)
-target_link_libraries(chassis_test_support PUBLIC chassis::options chassis::msg GTest::gtest Threads::Threads)
+target_link_libraries(chassis_test_support PUBLIC chassis::options chassis::core chassis::msg GTest::gtest Threads::Threads)
 target_compile_definitions(chassis_test_support PRIVATE CHASSIS_BINARY_DIR="${PROJECT_BINARY_DIR}"
                                                         CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

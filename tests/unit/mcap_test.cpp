@@ -11,6 +11,7 @@
 #include <fstream>
 #include <random>
 
+#include "chassis/core/clock.hpp"
 #include "chassis/testing/process.hpp"
 
 namespace chassis::mcap {
@@ -204,9 +205,7 @@ TEST(Writer, ChunkIntervalClosesAnIdleChunk) {
   w.write({ch, 1, 10, 10, b});
   const auto before = w.file_size();
   EXPECT_GT(w.pending_bytes(), 0u);
-  timespec t{};
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  const std::int64_t now = std::int64_t{t.tv_sec} * 1'000'000'000 + t.tv_nsec;
+  const std::int64_t now = clock::monotonic_ns();
   w.poll(now);  // just opened: stays open
   EXPECT_EQ(w.file_size(), before);
   w.poll(now + 60'000'000);

@@ -23,8 +23,10 @@
 #include <thread>
 
 #include "analysis.hpp"
+#include "chassis/cli/cli.hpp"
 #include "chassis/config/config.hpp"
 #include "chassis/core/clock.hpp"
+#include "chassis/core/exit_code.hpp"
 #include "chassis/dds/dds.hpp"
 #include "chassis/service/topics.hpp"
 #include "recording.hpp"
@@ -68,24 +70,16 @@ std::vector<ExperimentSpec> catalogue() {
   };
 }
 
-constexpr const char* kUsage =
-    "usage: chassis-experiment [options]\n"
-    "\n"
-    "Runs the paper's experiments (§3) through the whole stack in simulation, with the\n"
-    "fuzzy PID and with the fixed-gain PID, and writes a report with metrics and figures.\n"
-    "\n"
-    "  --experiment ID     3.1 3.2 3.3 3.4 3.5 or all (repeatable; default 3.1)\n"
-    "  --scenario FILE     play this scenario file instead of the experiment's own\n"
-    "                      (with exactly one --experiment; for shorter runs)\n"
-    "  --tuning T          both (default), fuzzy or fixed\n"
-    "  --out DIR           where runs, recordings and the report go\n"
-    "                      (default: out/experiments/<date-time>)\n"
-    "  --deployment FILE   the stack (default: deploy/sim.yaml)\n"
-    "  --strict            exit 1 when a target is missed\n"
-    "  --analyze DIR       compute the report from the recordings of an earlier --out DIR\n"
-    "\n"
+constexpr const char* kSummary =
+    "chassis-experiment — runs the paper's experiments (§3) through the whole stack in\n"
+    "simulation, with the fuzzy PID and with the fixed-gain PID, and writes a report with\n"
+    "metrics and figures.";
+
+constexpr const char* kFooter =
     "DDS: CHASSIS_DDS and CHASSIS_DDS_DOMAIN as for every service; each run gets a\n"
-    "partition of its own.\n";
+    "partition of its own.\n"
+    "Exit status: 0 every run analysed (and, with --strict, every target met), 1 otherwise,\n"
+    "64 usage, 130 interrupted.";
 
 struct Options {
   std::vector<std::string> experiments;
@@ -193,7 +187,7 @@ bool run_stack(const Options& o, const std::string& label, const fs::path& dir, 
       dup2(log_fd, 2);
     }
     execve(args[0], args.data(), envp.data());
-    _exit(127);
+    _exit(cs::exit_code::kExecFailed);
   }
   if (log_fd >= 0) ::close(log_fd);
   g_launcher = pid;
@@ -245,50 +239,35 @@ std::string timestamp() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  namespace exit_code = cs::exit_code;
   Options o;
-  bool tuning_given = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "chassis-experiment: %s needs a value\n%s", a.c_str(), kUsage);
-        std::exit(64);
-      }
-      return argv[++i];
-    };
-    if (a == "--experiment") {
-      o.experiments.push_back(value());
-    } else if (a == "--scenario") {
-      o.scenario = value();
-    } else if (a == "--tuning") {
-      const auto t = value();
-      tuning_given = true;
-      if (t == "both") {
-        o.tunings = {"fuzzy", "fixed"};
-      } else if (t == "fuzzy" || t == "fixed") {
-        o.tunings = {t};
-      } else {
-        std::fprintf(stderr, "chassis-experiment: --tuning expects both, fuzzy or fixed, got '%s'\n", t.c_str());
-        return 64;
-      }
-    } else if (a == "--out") {
-      o.out = value();
-    } else if (a == "--deployment") {
-      o.deployment = fs::absolute(value());
-    } else if (a == "--strict") {
-      o.strict = true;
-    } else if (a == "--analyze") {
-      o.out = value();
-      o.analyze_only = true;
-    } else if (a == "--help" || a == "-h") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    } else {
-      std::fprintf(stderr, "chassis-experiment: unknown argument '%s'\n%s", a.c_str(), kUsage);
-      return 64;
-    }
+  std::string tuning = "both", deployment, analyze;
+  cs::cli::App app("chassis-experiment", kSummary, kFooter);
+  app.add_option("--experiment", o.experiments, "3.1 3.2 3.3 3.4 3.5 or all (repeatable; default 3.1)")
+      ->type_name("ID")
+      ->check(cs::cli::one_of({"3.1", "3.2", "3.3", "3.4", "3.5", "all"}));
+  app.add_option("--scenario", o.scenario,
+                 "play this scenario file instead of the experiment's own (with exactly one --experiment; for "
+                 "shorter runs)")
+      ->type_name("FILE");
+  app.add_option("--tuning", tuning, "both (default), fuzzy or fixed")
+      ->type_name("T")
+      ->check(cs::cli::one_of({"both", "fuzzy", "fixed"}));
+  auto* out_opt =
+      app.add_option("--out", o.out, "where runs, recordings and the report go (default: out/experiments/<date-time>)")
+          ->type_name("DIR");
+  app.add_option("--deployment", deployment, "the stack (default: deploy/sim.yaml)")->type_name("FILE");
+  app.add_flag("--strict", o.strict, "exit 1 when a target is missed");
+  app.add_option("--analyze", analyze, "compute the report from the recordings of an earlier --out DIR")
+      ->type_name("DIR")
+      ->excludes(out_opt);
+  if (auto code = app.parse_command_line(argc, argv)) return *code;
+  if (tuning != "both") o.tunings = {tuning};
+  if (!deployment.empty()) o.deployment = fs::absolute(deployment);
+  if (!analyze.empty()) {
+    o.out = analyze;
+    o.analyze_only = true;
   }
-  (void)tuning_given;
   const auto all = catalogue();
   std::vector<ExperimentSpec> specs;
   if (o.experiments.empty()) o.experiments = {"3.1"};
@@ -300,20 +279,11 @@ int main(int argc, char** argv) {
         found = true;
       }
     }
-    if (!found) {
-      std::fprintf(stderr, "chassis-experiment: no experiment '%s' (3.1 3.2 3.3 3.4 3.5 all)\n", id.c_str());
-      return 64;
-    }
+    if (!found) return app.usage_error("no experiment '" + id + "' (3.1 3.2 3.3 3.4 3.5 all)");
   }
   if (!o.scenario.empty()) {
-    if (specs.size() != 1) {
-      std::fprintf(stderr, "chassis-experiment: --scenario needs exactly one --experiment\n");
-      return 64;
-    }
-    if (!fs::exists(o.scenario)) {
-      std::fprintf(stderr, "chassis-experiment: no scenario file %s\n", o.scenario.c_str());
-      return 64;
-    }
+    if (specs.size() != 1) return app.usage_error("--scenario needs exactly one --experiment");
+    if (!fs::exists(o.scenario)) return app.usage_error("no scenario file " + o.scenario);
     specs.front().scenarios = {fs::path(o.scenario).filename().string()};
   }
   if (o.out.empty()) o.out = fs::path("out/experiments") / timestamp();
@@ -363,7 +333,7 @@ int main(int argc, char** argv) {
   }
   if (g_interrupted) {
     std::fprintf(stderr, "chassis-experiment: interrupted\n");
-    return 130;
+    return exit_code::kInterrupted;
   }
   const auto report = cs::experiment::write_report(o.out, specs, runs, checks);
   int missed = 0;
@@ -372,6 +342,6 @@ int main(int argc, char** argv) {
     missed += c.pass ? 0 : 1;
   }
   std::printf("\nreport: %s\nfigures and recordings: %s\n", report.c_str(), o.out.c_str());
-  if (!all_ran) return 1;
-  return (o.strict && missed > 0) ? 1 : 0;
+  if (!all_ran) return exit_code::kFailure;
+  return (o.strict && missed > 0) ? exit_code::kFailure : exit_code::kOk;
 }

@@ -7,5 +7,5 @@ target_link_libraries(chassis_launcher
   PUBLIC chassis::options chassis::config chassis::dds chassis::msg
   PRIVATE chassis::service chassis::core tinyxml2::tinyxml2)
 
-chassis_executable(chassis-launch SOURCES main.cpp LIBS chassis_launcher)
+chassis_executable(chassis-launch SOURCES main.cpp LIBS chassis_launcher chassis::cli)
 target_compile_definitions(chassis-launch PRIVATE CHASSIS_BIN_DIR="${PROJECT_BINARY_DIR}/bin")

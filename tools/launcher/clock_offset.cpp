@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "chassis/core/units.hpp"
+
 namespace chassis::launcher {
 
 void ClockOffsetEstimator::prune(std::deque<Point>& points, std::int64_t now_ns) const {
@@ -23,7 +25,7 @@ std::optional<ClockOffsetEstimator::Estimate> ClockOffsetEstimator::estimate(con
   if (it->second.empty()) return std::nullopt;
   const auto best = std::max_element(it->second.begin(), it->second.end(),
                                      [](const Point& a, const Point& b) { return a.ahead_ns < b.ahead_ns; });
-  return Estimate{static_cast<double>(best->ahead_ns) * 1e-6, static_cast<int>(it->second.size())};
+  return Estimate{units::ns_to_ms(best->ahead_ns), static_cast<int>(it->second.size())};
 }
 
 std::map<std::string, ClockOffsetEstimator::Estimate> ClockOffsetEstimator::estimates(std::int64_t now_ns) {

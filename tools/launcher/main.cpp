@@ -7,7 +7,9 @@
 #include <ctime>
 #include <string>
 
+#include "chassis/cli/cli.hpp"
 #include "chassis/config/config.hpp"
+#include "chassis/core/exit_code.hpp"
 #include "chassis/dds/dds.hpp"
 #include "dds_config.hpp"
 #include "deployment.hpp"
@@ -20,33 +22,17 @@
 
 namespace {
 
-constexpr const char* kUsage =
-    "usage: chassis-launch DEPLOYMENT.yaml [options]\n"
-    "\n"
-    "Starts the services of one host of a deployment (deploy/*.yaml) in dependency\n"
-    "order, waits for each to report ready, keeps their logs, restarts them per\n"
-    "their policy, and stops them all on Ctrl-C or SIGTERM (SIGKILL after each\n"
-    "service's stop_timeout_ms). For a deployment over several computers it writes\n"
-    "the host's DDS configuration into the log directory (dds/) and runs every\n"
-    "service on it. It publishes the host's LauncherStatus (see chassis-status).\n"
-    "\n"
-    "  --host NAME        the host to run (default: this machine's hostname, or the only host)\n"
-    "  --log-dir DIR      where <service>.log files go (default: logs/<deployment>-<time>)\n"
-    "  --exit-with NAME   stop the host when service NAME exits; its exit status decides ours\n"
-    "  --config-for NAME=FILE  run service NAME with this configuration file instead\n"
-    "  --arg-for NAME=ARG      append ARG to service NAME's arguments (repeatable)\n"
-    "  --skip NAME        leave service NAME out (repeatable), e.g. to run it by hand\n"
-    "  --bin-dir DIR      where service executables are (default: the build's bin/, then PATH)\n"
-    "  --check            validate the file and print the plan (every host's without --host)\n"
-    "  --write-dds-config DIR  write the host's cyclonedds.xml and fastdds.xml into DIR and exit\n"
-    "  --install          install the host's services as systemd units and enable its target\n"
-    "  --uninstall        stop and remove what --install installed\n"
-    "  --root DIR         with --install/--uninstall: a prefix instead of / (images, tests)\n"
-    "  --quiet            do not copy service output to the terminal (logs still kept)\n"
-    "  --no-color         plain prefixes\n"
-    "\n"
+constexpr const char* kSummary =
+    "chassis-launch — starts the services of one host of a deployment (deploy/*.yaml) in\n"
+    "dependency order, waits for each to report ready, keeps their logs, restarts them per\n"
+    "their policy, and stops them all on Ctrl-C or SIGTERM (SIGKILL after each service's\n"
+    "stop_timeout_ms). For a deployment over several computers it writes the host's DDS\n"
+    "configuration into the log directory (dds/) and runs every service on it. It publishes\n"
+    "the host's LauncherStatus (see chassis-status).";
+
+constexpr const char* kFooter =
     "Exit status: 0 stopped cleanly, 1 a service failed, 64 usage, 69 DDS unavailable,\n"
-    "78 bad deployment file.\n";
+    "78 bad deployment file.";
 
 std::string default_log_dir(const std::string& name) {
   const std::time_t t = std::time(nullptr);
@@ -74,109 +60,75 @@ void print_plan(const chassis::launcher::Deployment& d, const chassis::launcher:
 
 int main(int argc, char** argv) {
   using namespace chassis::launcher;
+  namespace exit_code = chassis::exit_code;
   std::string file, host, log_dir, exit_with, dds_out, bin_dir = CHASSIS_BIN_DIR, root = "/";
+  std::vector<std::string> config_for, arg_for;
   Overrides overrides;
-  bool check = false, quiet = false, install = false, uninstall = false, color = isatty(STDOUT_FILENO) != 0;
-  bool root_given = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "chassis-launch: %s needs a value\n%s", a.c_str(), kUsage);
-        std::exit(64);
-      }
-      return argv[++i];
-    };
-    if (a == "--host") {
-      host = value();
-    } else if (a == "--log-dir") {
-      log_dir = value();
-    } else if (a == "--exit-with") {
-      exit_with = value();
-    } else if (a == "--config-for" || a == "--arg-for") {
-      const std::string v = value();
-      const auto eq = v.find('=');
-      if (eq == std::string::npos || eq == 0) {
-        std::fprintf(stderr, "chassis-launch: %s expects NAME=VALUE, got '%s'\n", a.c_str(), v.c_str());
-        return 64;
-      }
-      if (a == "--config-for") {
-        overrides.config[v.substr(0, eq)] = v.substr(eq + 1);
-      } else {
-        overrides.args[v.substr(0, eq)].push_back(v.substr(eq + 1));
-      }
-    } else if (a == "--skip") {
-      overrides.skip.push_back(value());
-    } else if (a == "--bin-dir") {
-      bin_dir = value();
-    } else if (a == "--check") {
-      check = true;
-    } else if (a == "--write-dds-config") {
-      dds_out = value();
-    } else if (a == "--install") {
-      install = true;
-    } else if (a == "--uninstall") {
-      uninstall = true;
-    } else if (a == "--root") {
-      root = value();
-      root_given = true;
-    } else if (a == "--quiet") {
-      quiet = true;
-    } else if (a == "--no-color") {
-      color = false;
-    } else if (a == "--help" || a == "-h") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    } else if (!a.empty() && a[0] == '-') {
-      std::fprintf(stderr, "chassis-launch: unknown option %s\n%s", a.c_str(), kUsage);
-      return 64;
-    } else if (file.empty()) {
-      file = a;
-    } else {
-      std::fprintf(stderr, "chassis-launch: one deployment file only\n%s", kUsage);
-      return 64;
-    }
+  bool check = false, quiet = false, install = false, uninstall = false, no_color = false;
+  chassis::cli::App app("chassis-launch", kSummary, kFooter);
+  app.add_option("deployment", file, "the deployment file")->type_name("DEPLOYMENT.yaml")->required();
+  app.add_option("--host", host, "the host to run (default: this machine's hostname, or the only host)")->type_name("NAME");
+  app.add_option("--log-dir", log_dir, "where <service>.log files go (default: logs/<deployment>-<time>)")->type_name("DIR");
+  app.add_option("--exit-with", exit_with, "stop the host when service NAME exits; its exit status decides ours")
+      ->type_name("NAME");
+  app.add_option("--config-for", config_for, "run service NAME with this configuration file instead")
+      ->type_name("NAME=FILE")
+      ->check(chassis::cli::key_value());
+  app.add_option("--arg-for", arg_for, "append ARG to service NAME's arguments (repeatable)")
+      ->type_name("NAME=ARG")
+      ->check(chassis::cli::key_value());
+  app.add_option("--skip", overrides.skip, "leave service NAME out (repeatable), e.g. to run it by hand")->type_name("NAME");
+  app.add_option("--bin-dir", bin_dir, "where service executables are (default: the build's bin/, then PATH)")
+      ->type_name("DIR");
+  auto* check_opt = app.add_flag("--check", check, "validate the file and print the plan (every host's without --host)");
+  auto* dds_opt = app.add_option("--write-dds-config", dds_out, "write the host's cyclonedds.xml and fastdds.xml into DIR and exit")
+                      ->type_name("DIR");
+  auto* install_opt = app.add_flag("--install", install, "install the host's services as systemd units and enable its target");
+  auto* uninstall_opt = app.add_flag("--uninstall", uninstall, "stop and remove what --install installed");
+  auto* root_opt =
+      app.add_option("--root", root, "with --install/--uninstall: a prefix instead of / (images, tests)")->type_name("DIR");
+  app.add_flag("--quiet", quiet, "do not copy service output to the terminal (logs still kept)");
+  app.add_flag("--no-color", no_color, "plain prefixes");
+  check_opt->excludes(dds_opt)->excludes(install_opt)->excludes(uninstall_opt);
+  dds_opt->excludes(install_opt)->excludes(uninstall_opt);
+  install_opt->excludes(uninstall_opt);
+  if (auto code = app.parse_command_line(argc, argv)) return *code;
+  if (root_opt->count() > 0 && !install && !uninstall) return app.usage_error("--root goes with --install or --uninstall");
+  for (const auto& kv : config_for) {
+    auto [name, value] = chassis::cli::split_key_value(kv);
+    overrides.config[name] = value;
   }
-  if (file.empty()) {
-    std::fputs(kUsage, stderr);
-    return 64;
+  for (const auto& kv : arg_for) {
+    auto [name, value] = chassis::cli::split_key_value(kv);
+    overrides.args[name].push_back(value);
   }
-  if (static_cast<int>(check) + static_cast<int>(install) + static_cast<int>(uninstall) + !dds_out.empty() > 1) {
-    std::fprintf(stderr, "chassis-launch: --check, --write-dds-config, --install and --uninstall exclude each other\n");
-    return 64;
-  }
-  if (root_given && !install && !uninstall) {
-    std::fprintf(stderr, "chassis-launch: --root goes with --install or --uninstall\n");
-    return 64;
-  }
+  const bool color = !no_color && isatty(STDOUT_FILENO) != 0;
   try {
     const Deployment d = load_deployment(file, bin_dir, overrides);
     if (check && host.empty() && d.hosts.size() > 1) {
       // No host chosen: the whole plan, host by host.
       std::printf("%s: deployment '%s', %zu hosts\n", d.file.c_str(), d.name.c_str(), d.hosts.size());
       for (const auto& h : d.hosts) print_plan(d, h);
-      return 0;
+      return exit_code::kOk;
     }
     const HostSpec& h = select_host(d, host);
     if (!exit_with.empty()) {
       bool found = false;
       for (const auto* s : d.services_on(h.name)) found = found || s->name == exit_with;
       if (!found) {
-        std::fprintf(stderr, "chassis-launch: --exit-with %s: no such service on host %s\n", exit_with.c_str(),
-                     h.name.c_str());
-        return 64;
+        return app.usage_error("--exit-with " + exit_with + ": no such service on host " + h.name);
       }
     }
     if (check) {
       std::printf("%s: deployment '%s'\n", d.file.c_str(), d.name.c_str());
       print_plan(d, h);
-      return 0;
+      return exit_code::kOk;
     }
     if (!dds_out.empty()) {
       write_vendor_configs(d, h, dds_out);
       std::printf("wrote %s/cyclonedds.xml and %s/fastdds.xml for host %s; use: CHASSIS_DDS_CONFIG_DIR=%s\n",
                   dds_out.c_str(), dds_out.c_str(), h.name.c_str(), dds_out.c_str());
-      return 0;
+      return exit_code::kOk;
     }
     if (install || uninstall) {
       InstallOptions io;
@@ -186,7 +138,7 @@ int main(int argc, char** argv) {
       if (install) {
         std::printf("enabled %s; start it now with: systemctl start %s\n", r.target.c_str(), r.target.c_str());
       }
-      return 0;
+      return exit_code::kOk;
     }
     SupervisorOptions o;
     o.log_dir = log_dir.empty() ? default_log_dir(d.name) : log_dir;
@@ -201,12 +153,12 @@ int main(int argc, char** argv) {
     return sup.run();
   } catch (const chassis::config::Error& e) {
     std::fprintf(stderr, "chassis-launch: %s\n", e.what());
-    return 78;
+    return exit_code::kConfig;
   } catch (const chassis::dds::Error& e) {
     std::fprintf(stderr, "chassis-launch: DDS: %s\n", e.what());
-    return 69;
+    return exit_code::kUnavailable;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "chassis-launch: %s\n", e.what());
-    return 78;
+    return exit_code::kConfig;
   }
 }

@@ -13,7 +13,10 @@
 #include <string>
 
 #include "analysis.hpp"
+#include "chassis/cli/cli.hpp"
 #include "chassis/config/config.hpp"
+#include "chassis/core/exit_code.hpp"
+#include "chassis/core/units.hpp"
 #include "chassis/plant/plant.hpp"
 #include "chassis/service/vehicle.hpp"
 #include "controller.hpp"
@@ -36,58 +39,36 @@ auto relative_to(const fs::path& file) {
   return [dir = file.parent_path()](const std::string& p) { return fs::path(p).is_absolute() ? fs::path(p) : dir / p; };
 }
 
-constexpr const char* kUsage =
-    "usage: chassis-lockstep [--experiment 3.1|3.2|3.3|3.4|3.5] [--scenario FILE] [--tuning fuzzy|fixed]\n"
-    "                        [--deploy DIR] [--csv DIR] [--planner-phase-ms MS] [--fuzzy-phase-ms MS] [--hop-ms MS]\n"
-    "\n"
-    "Runs one §3 experiment through the stack's own library code in one process, in\n"
-    "simulated time, and prints tools/experiment's metrics (tools/lockstep/README.md).\n"
-    "Defaults: --experiment 3.2, --tuning fuzzy, --deploy the build's deploy/, phases\n"
-    "7.3 ms (planner) and 3.1 ms (fuzzy_pid), hop 0.3 ms.\n";
+constexpr const char* kSummary =
+    "chassis-lockstep — runs one §3 experiment through the stack's own library code in one\n"
+    "process, in simulated time, and prints tools/experiment's metrics (tools/lockstep/README.md).";
+
+constexpr const char* kFooter = "Exit status: 0 done, 1 the run failed, 64 usage.";
 
 }  // namespace
 
 static int run(int argc, char** argv) {
+  namespace exit_code = cs::exit_code;
   fs::path deploy = CHASSIS_DEPLOY_DIR, scenario, csv_dir;
   std::string experiment = "3.2", tuning = "fuzzy";
   // Phases (ms into each period) and the hop delay.
   double planner_phase_ms = 7.3, fuzzy_phase_ms = 3.1, hop_ms = 0.3;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "-h" || a == "--help") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
-    auto next = [&] {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "chassis-lockstep: %s needs a value\n%s", a.c_str(), kUsage);
-        std::exit(64);
-      }
-      return std::string(argv[++i]);
-    };
-    auto millis = [&] {
-      const std::string v = next();
-      char* end = nullptr;
-      const double x = std::strtod(v.c_str(), &end);
-      if (v.empty() || *end != '\0' || !std::isfinite(x) || x < 0) {
-        std::fprintf(stderr, "chassis-lockstep: %s: expected milliseconds >= 0, got '%s'\n", a.c_str(), v.c_str());
-        std::exit(64);
-      }
-      return x;
-    };
-    if (a == "--deploy") deploy = next();
-    else if (a == "--scenario") scenario = next();
-    else if (a == "--experiment") experiment = next();
-    else if (a == "--tuning") tuning = next();
-    else if (a == "--csv") csv_dir = next();
-    else if (a == "--planner-phase-ms") planner_phase_ms = millis();
-    else if (a == "--fuzzy-phase-ms") fuzzy_phase_ms = millis();
-    else if (a == "--hop-ms") hop_ms = millis();
-    else {
-      std::fprintf(stderr, "chassis-lockstep: unknown argument %s\n%s", a.c_str(), kUsage);
-      return 64;
-    }
-  }
+  cs::cli::App app("chassis-lockstep", kSummary, kFooter);
+  app.add_option("--experiment", experiment, "the experiment (default 3.2)")
+      ->type_name("ID")
+      ->check(cs::cli::one_of({"3.1", "3.2", "3.3", "3.4", "3.5"}));
+  app.add_option("--scenario", scenario, "play this scenario file instead of the experiment's own")->type_name("FILE");
+  app.add_option("--tuning", tuning, "fuzzy (default) or fixed")->type_name("T")->check(cs::cli::one_of({"fuzzy", "fixed"}));
+  app.add_option("--deploy", deploy, "the deploy/ folder to read (default: the build's)")->type_name("DIR");
+  app.add_option("--csv", csv_dir, "also write the run's samples as CSV into DIR")->type_name("DIR");
+  app.add_option("--planner-phase-ms", planner_phase_ms, "the planner's phase in its period (default 7.3)")
+      ->type_name("MS")
+      ->check(cs::cli::at_least(0));
+  app.add_option("--fuzzy-phase-ms", fuzzy_phase_ms, "fuzzy_pid's phase in its period (default 3.1)")
+      ->type_name("MS")
+      ->check(cs::cli::at_least(0));
+  app.add_option("--hop-ms", hop_ms, "the delay of one DDS hop (default 0.3)")->type_name("MS")->check(cs::cli::at_least(0));
+  if (auto code = app.parse_command_line(argc, argv)) return *code;
   using cs::experiment::Kind;
   struct Entry { const char* id; Kind kind; const char* file; };
   const Entry catalogue[] = {{"3.1", Kind::Step, "3.1-lateral-0p8.yaml"}, {"3.2", Kind::Sine, "3.2-sine-yaw.yaml"},
@@ -101,10 +82,7 @@ static int run(int argc, char** argv) {
       if (scenario.empty()) scenario = deploy / "scenarios" / e.file;
     }
   }
-  if (spec.id.empty()) {
-    std::fprintf(stderr, "no experiment %s\n", experiment.c_str());
-    return 64;
-  }
+  if (spec.id.empty()) return app.usage_error("no experiment " + experiment);
 
   const auto vehicle = cs::service::load_vehicle(Node::load_file(deploy / "vehicles" / "table1.yaml"));
   const cs::kinematics::Kinematics kin(vehicle.geometry);
@@ -126,14 +104,14 @@ static int run(int argc, char** argv) {
   // Time in 100 us ticks.
   constexpr std::int64_t tick_ns = 100'000;
   const std::int64_t t_origin = 1'000'000'000;  // stamps start here (0 means "never")
-  const std::int64_t hop = static_cast<std::int64_t>(hop_ms * 1e6);
+  const std::int64_t hop = cs::units::ms_to_ns(hop_ms);
   const std::int64_t planner_period = 20'000'000, fuzzy_period = 10'000'000, sim_period = 10'000'000;
   const std::int64_t step_ns = static_cast<std::int64_t>(std::llround(plant.params().step_s * 1e9));
-  const auto pp = static_cast<std::int64_t>(planner_phase_ms * 1e6), fp = static_cast<std::int64_t>(fuzzy_phase_ms * 1e6);
+  const auto pp = cs::units::ms_to_ns(planner_phase_ms), fp = cs::units::ms_to_ns(fuzzy_phase_ms);
 
   cs::experiment::Recording rec;
   rec.origin_ns = t_origin;
-  auto ts = [&](std::int64_t t) { return static_cast<double>(t - t_origin) * 1e-9; };
+  auto ts = [&](std::int64_t t) { return cs::units::ns_to_s(t - t_origin); };
 
   // Pending hand-overs: (arrival time, message).
   struct Pending { std::int64_t at; int kind; cs::msg::OperatorInput in; cs::msg::WheelTargets wt; cs::msg::WheelState ws; cs::msg::Odometry od; cs::msg::MotorCommands mc; };
@@ -263,7 +241,7 @@ static int run(int argc, char** argv) {
       c << "\n";
     }
   }
-  return 0;
+  return exit_code::kOk;
 }
 
 int main(int argc, char** argv) {
@@ -271,6 +249,6 @@ int main(int argc, char** argv) {
     return run(argc, argv);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "chassis-lockstep: %s\n", e.what());
-    return 1;
+    return cs::exit_code::kFailure;
   }
 }

@@ -10,8 +10,11 @@
 #include <mutex>
 #include <string>
 
+#include "chassis/cli/cli.hpp"
 #include "chassis/config/config.hpp"
 #include "chassis/core/clock.hpp"
+#include "chassis/core/exit_code.hpp"
+#include "chassis/core/units.hpp"
 #include "chassis/dds/dds.hpp"
 #include "chassis/service/service.hpp"
 #include "chassis/service/topics.hpp"
@@ -28,28 +31,17 @@ namespace {
 
 namespace cs = chassis;
 
-constexpr const char* kUsage =
-    "usage: chassis-status [--deployment FILE [--host NAME]] [options]\n"
-    "\n"
-    "Listens to the stack's health reports for a few seconds and prints, host by\n"
-    "host, every service's state (from its launcher and from the process itself),\n"
-    "pid, uptime, restarts, DDS vendor, RT loop statistics (latency p99, overruns =\n"
-    "missed deadlines), the warnings and errors published meanwhile, the e-stop, and\n"
-    "each host's clock offset from this one's (docs/deployment.md, \"Health\").\n"
-    "\n"
-    "  --deployment FILE    what should run where: missing services count as problems;\n"
-    "                       for several computers, also this host's DDS configuration\n"
-    "  --host NAME          the deployment host this runs on (default: hostname, or the only one)\n"
-    "  --skip NAME          a service the launcher was told to --skip: not expected (repeatable)\n"
-    "  --for SECONDS        how long to listen (default 3; reports come every second)\n"
-    "  --watch              print again every second until Ctrl-C\n"
-    "  --clock-threshold-ms MS  flag a host whose clock is further off (default: the\n"
-    "                       deployment's clock.max_offset_ms, else 5)\n"
-    "  --no-color           plain output\n"
-    "\n"
+constexpr const char* kSummary =
+    "chassis-status — listens to the stack's health reports for a few seconds and prints, host\n"
+    "by host, every service's state (from its launcher and from the process itself), pid,\n"
+    "uptime, restarts, DDS vendor, RT loop statistics (latency p99, overruns = missed\n"
+    "deadlines), the warnings and errors published meanwhile, the e-stop, and each host's\n"
+    "clock offset from this one's (docs/deployment.md, \"Health\").";
+
+constexpr const char* kFooter =
     "DDS domain, partition and vendor: CHASSIS_DDS*, under the deployment's settings.\n"
     "Exit status: 0 every expected service up and no clock off, 1 otherwise,\n"
-    "64 usage, 69 DDS unavailable, 78 bad deployment file.\n";
+    "64 usage, 69 DDS unavailable, 78 bad deployment file.";
 
 // The generated DDS configuration lives as long as the participant needs it.
 struct TempDirGuard {
@@ -63,56 +55,35 @@ struct TempDirGuard {
 }  // namespace
 
 int main(int argc, char** argv) {
+  namespace exit_code = cs::exit_code;
   std::string file, host;
   cs::launcher::Overrides overrides;
   double listen_s = 3.0;
   double threshold_ms = -1;
-  bool watch = false, color = isatty(STDOUT_FILENO) != 0;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "chassis-status: %s needs a value\n%s", a.c_str(), kUsage);
-        std::exit(64);
-      }
-      return argv[++i];
-    };
-    auto number = [&](double min) {
-      const std::string v = value();
-      char* end = nullptr;
-      const double d = std::strtod(v.c_str(), &end);
-      if (end == v.c_str() || *end != '\0' || !(d >= min)) {
-        std::fprintf(stderr, "chassis-status: %s: expected a number >= %g, got '%s'\n", a.c_str(), min, v.c_str());
-        std::exit(64);
-      }
-      return d;
-    };
-    if (a == "--deployment") {
-      file = value();
-    } else if (a == "--host") {
-      host = value();
-    } else if (a == "--skip") {
-      overrides.skip.push_back(value());
-    } else if (a == "--for") {
-      listen_s = number(0.1);
-    } else if (a == "--watch") {
-      watch = true;
-    } else if (a == "--clock-threshold-ms") {
-      threshold_ms = number(0.0);
-    } else if (a == "--no-color") {
-      color = false;
-    } else if (a == "--help" || a == "-h") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    } else {
-      std::fprintf(stderr, "chassis-status: unknown argument %s\n%s", a.c_str(), kUsage);
-      return 64;
-    }
-  }
-  if ((!host.empty() || !overrides.skip.empty()) && file.empty()) {
-    std::fprintf(stderr, "chassis-status: --host and --skip go with --deployment\n");
-    return 64;
-  }
+  bool watch = false, no_color = false;
+  cs::cli::App app("chassis-status", kSummary, kFooter);
+  auto* deployment_opt =
+      app.add_option("--deployment", file,
+                     "what should run where: missing services count as problems; for several computers, also this "
+                     "host's DDS configuration")
+          ->type_name("FILE");
+  app.add_option("--host", host, "the deployment host this runs on (default: hostname, or the only one)")
+      ->type_name("NAME")
+      ->needs(deployment_opt);
+  app.add_option("--skip", overrides.skip, "a service the launcher was told to --skip: not expected (repeatable)")
+      ->type_name("NAME")
+      ->needs(deployment_opt);
+  app.add_option("--for", listen_s, "how long to listen (default 3; reports come every second)")
+      ->type_name("SECONDS")
+      ->check(cs::cli::at_least(0.1));
+  app.add_flag("--watch", watch, "print again every second until Ctrl-C");
+  app.add_option("--clock-threshold-ms", threshold_ms,
+                 "flag a host whose clock is further off (default: the deployment's clock.max_offset_ms, else 5)")
+      ->type_name("MS")
+      ->check(cs::cli::at_least(0));
+  app.add_flag("--no-color", no_color, "plain output");
+  if (auto code = app.parse_command_line(argc, argv)) return *code;
+  const bool color = !no_color && isatty(STDOUT_FILENO) != 0;
 
   // Ctrl-C ends --watch between two reports; blocked before any DDS thread exists.
   sigset_t stop_signals;
@@ -181,9 +152,7 @@ int main(int argc, char** argv) {
     heard.listen_start_ns = now();
 
     const auto wait = [&](double s) {
-      timespec t{};
-      t.tv_sec = static_cast<time_t>(s);
-      t.tv_nsec = static_cast<long>((s - static_cast<double>(t.tv_sec)) * 1e9);
+      const timespec t = cs::clock::to_timespec(cs::units::s_to_ns(s));
       return sigtimedwait(&stop_signals, nullptr, &t) < 0;  // true: the time ran out, no signal
     };
     const cs::launcher::Deployment* dp = deployment ? &*deployment : nullptr;
@@ -191,8 +160,8 @@ int main(int argc, char** argv) {
       std::lock_guard l(m);
       return cs::status::evaluate(heard, dp, settings, now(), cs::clock::wall_ns());
     };
-    int result = 0;
-    if (!wait(listen_s)) return 130;
+    int result = exit_code::kOk;
+    if (!wait(listen_s)) return exit_code::kInterrupted;
     do {
       const auto r = report();
       if (watch && isatty(STDOUT_FILENO)) std::fputs("\033[H\033[2J", stdout);
@@ -201,17 +170,17 @@ int main(int argc, char** argv) {
                   options.partition.c_str(), settings.local_host.c_str());
       std::fputs(cs::status::render(r, color).c_str(), stdout);
       std::fflush(stdout);
-      result = r.problems.empty() ? 0 : 1;
+      result = r.problems.empty() ? exit_code::kOk : exit_code::kFailure;
     } while (watch && wait(1.0));
     return result;
   } catch (const cs::config::Error& e) {
     std::fprintf(stderr, "chassis-status: %s\n", e.what());
-    return 78;
+    return exit_code::kConfig;
   } catch (const cs::dds::Error& e) {
     std::fprintf(stderr, "chassis-status: DDS: %s\n", e.what());
-    return 69;
+    return exit_code::kUnavailable;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "chassis-status: %s\n", e.what());
-    return 78;
+    return exit_code::kConfig;
   }
 }

@@ -19,15 +19,10 @@
 #include <vector>
 
 #include "chassis/can/backlog.hpp"
+#include "chassis/core/clock.hpp"
 
 namespace chassis::can {
 namespace {
-
-std::int64_t now_ns(clockid_t clock) {
-  timespec t{};
-  clock_gettime(clock, &t);
-  return std::int64_t{t.tv_sec} * 1'000'000'000 + t.tv_nsec;
-}
 
 std::string errno_text(const char* what, int err) { return std::string(what) + ": " + std::strerror(err); }
 
@@ -128,11 +123,11 @@ class SocketCanBus final : public Bus {
 
   std::size_t receive(std::span<Frame> out, std::int64_t timeout_ns) override {
     if (out.empty()) return 0;
-    const std::int64_t deadline = timeout_ns < 0 ? -1 : now_ns(CLOCK_MONOTONIC) + timeout_ns;
+    const std::int64_t deadline = timeout_ns < 0 ? -1 : clock::monotonic_ns() + timeout_ns;
     while (true) {
       if (!backlog_.empty()) flush_backlog();
       if (const std::size_t n = read_batch(out); n > 0) return n;
-      const std::int64_t now = now_ns(CLOCK_MONOTONIC);
+      const std::int64_t now = clock::monotonic_ns();
       if (deadline >= 0 && now >= deadline) return 0;
       std::int64_t left = deadline < 0 ? -1 : deadline - now;
       if (!backlog_.empty()) left = left < 0 ? kBacklogRetryNs : std::min(left, kBacklogRetryNs);
@@ -195,7 +190,7 @@ class SocketCanBus final : public Bus {
   // is kept to the microsecond rather than rounded to whole milliseconds.
   int wait(std::array<epoll_event, 2>& ev, std::int64_t timeout_ns) {
     if (have_pwait2_) {
-      timespec ts{static_cast<time_t>(timeout_ns / 1'000'000'000), static_cast<long>(timeout_ns % 1'000'000'000)};
+      timespec ts = clock::to_timespec(timeout_ns);
       const int r = epoll_pwait2(epoll_fd_, ev.data(), static_cast<int>(ev.size()), timeout_ns < 0 ? nullptr : &ts,
                                  nullptr);
       if (r >= 0 || errno != ENOSYS) return r;
@@ -244,7 +239,7 @@ class SocketCanBus final : public Bus {
     if (got <= 0) return 0;
     // The kernel stamps frames on CLOCK_REALTIME; move them onto the
     // monotonic clock every timeout in the stack uses.
-    const std::int64_t realtime_minus_mono = now_ns(CLOCK_REALTIME) - now_ns(CLOCK_MONOTONIC);
+    const std::int64_t realtime_minus_mono = clock::wall_ns() - clock::monotonic_ns();
     std::size_t kept = 0;
     for (int i = 0; i < got; ++i) {
       const auto& m = msgs_[static_cast<std::size_t>(i)];
@@ -257,13 +252,13 @@ class SocketCanBus final : public Bus {
       f.id = f.error ? (k.can_id & CAN_ERR_MASK) : (k.can_id & (f.extended ? CAN_EFF_MASK : CAN_SFF_MASK));
       f.dlc = k.len;
       std::memcpy(f.data.data(), k.data, sizeof k.data);
-      f.stamp_ns = now_ns(CLOCK_MONOTONIC);
+      f.stamp_ns = clock::monotonic_ns();
       for (cmsghdr* c = CMSG_FIRSTHDR(&m.msg_hdr); c != nullptr; c = CMSG_NXTHDR(const_cast<msghdr*>(&m.msg_hdr), c)) {
         if (c->cmsg_level != SOL_SOCKET) continue;
         if (c->cmsg_type == SCM_TIMESTAMPNS) {
           timespec ts{};
           std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
-          f.stamp_ns = std::int64_t{ts.tv_sec} * 1'000'000'000 + ts.tv_nsec - realtime_minus_mono;
+          f.stamp_ns = clock::to_ns(ts) - realtime_minus_mono;
         } else if (c->cmsg_type == SO_RXQ_OVFL) {
           std::uint32_t dropped = 0;
           std::memcpy(&dropped, CMSG_DATA(c), sizeof dropped);

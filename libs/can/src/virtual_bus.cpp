@@ -8,15 +8,12 @@
 #include <vector>
 
 #include "chassis/can/backlog.hpp"
+#include "chassis/core/clock.hpp"
 
 namespace chassis::can {
 namespace {
 
-std::int64_t monotonic_ns() {
-  timespec t{};
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return std::int64_t{t.tv_sec} * 1'000'000'000 + t.tv_nsec;
-}
+using clock::monotonic_ns;
 
 // A reader that stops reading must not make the bus grow without bound; a
 // real controller's receive FIFO overflows too.

@@ -4,12 +4,14 @@
 #include <cmath>
 #include <set>
 
+#include "chassis/core/units.hpp"
+
 namespace chassis::canopen {
 namespace {
 
 using config::Node;
 
-std::int64_t ms_to_ns(double ms) { return static_cast<std::int64_t>(std::llround(ms * 1e6)); }
+using units::ms_to_ns;
 
 std::optional<ObjectAddress> parse_object(std::string_view s) {
   const auto colon = s.find(':');

@@ -1,21 +1,15 @@
 #include "chassis/canopen/virtual_drive.hpp"
 
-#include <time.h>
-
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+
+#include "chassis/core/clock.hpp"
 
 namespace chassis::canopen {
 namespace {
 
 constexpr double kRpmToRadps = 2 * std::numbers::pi / 60.0;
-
-std::int64_t monotonic_now_ns() {
-  timespec t{};
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return std::int64_t{t.tv_sec} * 1'000'000'000 + t.tv_nsec;
-}
 
 // The raw value a field's encoding gives an engineering value (OD contents).
 std::uint64_t raw_of(const PdoField& field, double value) {
@@ -667,7 +661,7 @@ void VirtualDriveNetwork::start() {
   {
     std::lock_guard lock(mutex_);
     std::vector<can::Frame> out;
-    for (auto& d : drives_) d->power_on(monotonic_now_ns(), out);
+    for (auto& d : drives_) d->power_on(clock::monotonic_ns(), out);
     send(out);
   }
   stop_ = false;
@@ -686,7 +680,7 @@ void VirtualDriveNetwork::with(
     const std::function<void(std::vector<std::unique_ptr<VirtualDrive>>&, std::int64_t, std::vector<can::Frame>&)>& fn) {
   std::lock_guard lock(mutex_);
   std::vector<can::Frame> out;
-  fn(drives_, monotonic_now_ns(), out);
+  fn(drives_, clock::monotonic_ns(), out);
   send(out);
 }
 
@@ -698,12 +692,12 @@ can::BusStats VirtualDriveNetwork::bus_stats() const {
 void VirtualDriveNetwork::run() {
   std::array<can::Frame, 64> in{};
   std::vector<can::Frame> out;
-  std::int64_t next = monotonic_now_ns();
+  std::int64_t next = clock::monotonic_ns();
   while (!stop_) {
-    const std::int64_t now = monotonic_now_ns();
+    const std::int64_t now = clock::monotonic_ns();
     const std::size_t n = bus_->receive(in, std::max<std::int64_t>(0, next - now));
     std::lock_guard lock(mutex_);
-    const std::int64_t t = monotonic_now_ns();
+    const std::int64_t t = clock::monotonic_ns();
     for (std::size_t i = 0; i < n; ++i) {
       for (auto& d : drives_) d->on_frame(in[i], t, out);
     }

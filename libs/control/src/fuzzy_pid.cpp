@@ -2,19 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <stdexcept>
 #include <string>
+
+#include "chassis/core/format.hpp"
 
 namespace chassis::control {
 
 namespace {
 
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
+std::string num(double v) { return format("%g", v); }
 
 void check_range(const char* name, const GainRange& r, double base) {
   const std::string n = name;

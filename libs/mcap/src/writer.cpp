@@ -10,6 +10,7 @@
 #include <cstring>
 #include <ctime>
 
+#include "chassis/core/clock.hpp"
 #include "codec.hpp"
 
 namespace chassis::mcap {
@@ -21,11 +22,7 @@ Error::Error(const std::string& file, std::int64_t offset, const std::string& me
 
 namespace {
 
-std::int64_t monotonic_ns() {
-  timespec t{};
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return std::int64_t{t.tv_sec} * 1'000'000'000 + t.tv_nsec;
-}
+using clock::monotonic_ns;
 
 }  // namespace
 

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <thread>
 
+#include "chassis/cli/cli.hpp"
 #include "chassis/core/clock.hpp"
 #include "chassis/core/log.hpp"
 #include "chassis/service/topics.hpp"
@@ -18,56 +19,21 @@
 namespace chassis::service {
 namespace {
 
-struct Args {
-  std::string name;
-  std::optional<std::filesystem::path> config;
-};
-
 // Thrown for --help and bad command lines; carries the exit code.
 struct Exit {
   int code;
 };
 
-Args parse_args(int argc, char** argv, std::string_view default_name, std::string_view summary) {
-  Args a;
-  a.name = std::string(default_name);
-  auto usage = [&](std::FILE* to) {
-    std::fprintf(to,
-                 "%.*s — %.*s\n\n"
-                 "usage: %s [--config FILE] [--name NAME]\n\n"
-                 "  --config FILE  YAML configuration (see the service's README)\n"
-                 "  --name NAME    service name in logs and message headers (default: %.*s)\n\n"
-                 "DDS: CHASSIS_DDS=fastdds|cyclonedds, CHASSIS_DDS_DOMAIN, CHASSIS_DDS_PARTITION,\n"
-                 "CHASSIS_DDS_CONFIG (vendor XML); a `dds:` section in the configuration overrides them.\n",
-                 static_cast<int>(default_name.size()), default_name.data(), static_cast<int>(summary.size()),
-                 summary.data(), argv[0], static_cast<int>(default_name.size()), default_name.data());
-  };
-  for (int i = 1; i < argc; ++i) {
-    const std::string_view arg = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "%s: %s needs a value\n", argv[0], argv[i]);
-        throw Exit{kExitUsage};
-      }
-      return argv[++i];
-    };
-    if (arg == "--config") {
-      a.config = value();
-    } else if (arg == "--name") {
-      a.name = value();
-    } else if (arg == "--help" || arg == "-h") {
-      usage(stdout);
-      throw Exit{kExitOk};
-    } else {
-      std::fprintf(stderr, "%s: unknown argument '%s'\n\n", argv[0], argv[i]);
-      usage(stderr);
-      throw Exit{kExitUsage};
-    }
-  }
-  return a;
+CommandLine parse_command_line(int argc, char** argv, std::string_view default_name, std::string_view summary) {
+  CommandLine line;
+  const std::string name(default_name);
+  cli::App app{name, name + " — " + std::string(summary), kDdsHelp};
+  add_options(app, line);
+  if (auto code = app.parse_command_line(argc, argv)) throw Exit{*code};
+  return line;
 }
 
-config::Node load_config(const Args& a) {
+config::Node load_config(const CommandLine& a) {
   if (!a.config) return config::Node::parse("{}", "<no configuration file>");
   return config::Node::load_file(*a.config);
 }
@@ -86,6 +52,16 @@ dds::ParticipantOptions participant_options(const config::Node& root, const std:
 }
 
 }  // namespace
+
+const char* const kDdsHelp =
+    "DDS: CHASSIS_DDS=fastdds|cyclonedds, CHASSIS_DDS_DOMAIN, CHASSIS_DDS_PARTITION,\n"
+    "CHASSIS_DDS_CONFIG (vendor XML); a `dds:` section in the configuration overrides them.";
+
+void add_options(CLI::App& app, CommandLine& line) {
+  app.add_option("--config", line.config, "YAML configuration (see the service's README)")->type_name("FILE");
+  app.add_option("--name", line.name, "service name in logs and message headers (default: the service's)")
+      ->type_name("NAME");
+}
 
 std::string host_name() {
   if (const char* h = std::getenv("CHASSIS_HOST"); h != nullptr && *h != '\0') return h;
@@ -193,10 +169,17 @@ class Service::SignalWaiter {
 
 Service::Service(int argc, char** argv, std::string_view default_name, std::string_view summary)
     : config_(config::Node::parse("{}", "<none>")) {
-  const Args a = parse_args(argc, argv, default_name, summary);
+  start(parse_command_line(argc, argv, default_name, summary), default_name);
+}
+
+Service::Service(const CommandLine& line, std::string_view default_name) : config_(config::Node::parse("{}", "<none>")) {
+  start(line, default_name);
+}
+
+void Service::start(const CommandLine& a, std::string_view default_name) {
   // Before any DDS thread exists, so that only our thread sees the signals.
   signals_ = std::make_unique<SignalWaiter>(*this);
-  service_ = a.name;
+  service_ = a.name.empty() ? std::string(default_name) : a.name;
   name_ = service_ + "@" + host_name();
   log::set_component(service_);
   config_path_ = a.config;
@@ -278,23 +261,40 @@ bool Service::wait_for_stop(std::chrono::milliseconds timeout) {
   return stop_cv_.wait_for(lock, timeout, [&] { return stop_.load(); });
 }
 
-int run(int argc, char** argv, std::string_view default_name, std::string_view summary,
-        const std::function<int(Service&)>& body) {
+namespace {
+
+int guarded(const std::function<int()>& f) {
   try {
-    Service s(argc, argv, default_name, summary);
-    return body(s);
+    return f();
   } catch (const Exit& e) {
     return e.code;
   } catch (const config::Error& e) {
     log::error("configuration error: %s", e.what());
-    return kExitConfig;
+    return exit_code::kConfig;
   } catch (const dds::Error& e) {
     log::error("DDS error: %s", e.what());
-    return kExitUnavailable;
+    return exit_code::kUnavailable;
   } catch (const std::exception& e) {
     log::error("%s", e.what());
-    return kExitSoftware;
+    return exit_code::kSoftware;
   }
+}
+
+}  // namespace
+
+int run(int argc, char** argv, std::string_view default_name, std::string_view summary,
+        const std::function<int(Service&)>& body) {
+  return guarded([&] {
+    Service s(argc, argv, default_name, summary);
+    return body(s);
+  });
+}
+
+int run(const CommandLine& line, std::string_view default_name, const std::function<int(Service&)>& body) {
+  return guarded([&] {
+    Service s(line, default_name);
+    return body(s);
+  });
 }
 
 }  // namespace chassis::service

@@ -14,6 +14,7 @@
 #include "chassis/config/config.hpp"
 #include "chassis/core/clock.hpp"
 #include "chassis/core/log.hpp"
+#include "chassis/core/units.hpp"
 #include "chassis/plant/plant.hpp"
 #include "chassis/service/estop.hpp"
 #include "chassis/service/service.hpp"
@@ -40,7 +41,7 @@ int run_can(service::Service& s, const Settings& settings, const CanSettings& ca
     bus = can::open_bus(can_settings.bus);
   } catch (const can::BusError& e) {
     log::error("%s", e.what());
-    return service::kExitUnavailable;
+    return exit_code::kUnavailable;
   }
   service::EStopMonitor estop(s.participant(), [](bool engaged, const std::string& why) {
     if (engaged) {
@@ -91,13 +92,13 @@ int run_can(service::Service& s, const Settings& settings, const CanSettings& ca
     if (const auto late = counters.late_periods.load(std::memory_order_relaxed); late != late_seen) {
       s.diagnose(msg::DiagnosticLevel::Warn, "sim.behind", 0, "fell behind the wall clock: %llu late periods, worst lag %.1f ms",
                  static_cast<unsigned long long>(late - late_seen),
-                 static_cast<double>(counters.max_lag_ns.exchange(0, std::memory_order_relaxed)) * 1e-6);
+                 units::ns_to_ms(counters.max_lag_ns.exchange(0, std::memory_order_relaxed)));
       late_seen = late;
     }
   }
   stop = true;
   thread.join();
-  return service::kExitOk;
+  return exit_code::kOk;
 }
 
 int run(service::Service& s) {
@@ -176,7 +177,7 @@ int run(service::Service& s) {
                  "fell behind the wall clock: %llu late periods (%llu in all), worst lag %.1f ms, work %.2f ms per "
                  "period, %llu time-base restarts",
                  static_cast<unsigned long long>(late - late_seen), static_cast<unsigned long long>(late),
-                 static_cast<double>(max_lag) * 1e-6, static_cast<double>(max_compute) * 1e-6,
+                 units::ns_to_ms(max_lag), units::ns_to_ms(max_compute),
                  static_cast<unsigned long long>(resyncs));
       late_seen = late;
       resyncs_seen = resyncs;
@@ -198,7 +199,7 @@ int run(service::Service& s) {
   }
   stop = true;
   thread.join();
-  return service::kExitOk;
+  return exit_code::kOk;
 }
 
 }  // namespace

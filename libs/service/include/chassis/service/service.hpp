@@ -29,26 +29,40 @@
 #include <vector>
 
 #include "chassis/config/config.hpp"
+#include "chassis/core/exit_code.hpp"
 #include "chassis/dds/dds.hpp"
 #include "chassis/msg/types.hpp"
 
+namespace CLI {
+class App;
+}
+
 namespace chassis::service {
 
-// Exit codes (sysexits.h), so a supervisor can tell "fix the file" from "retry".
-inline constexpr int kExitOk = 0;
-inline constexpr int kExitUsage = 64;     // bad command line
-inline constexpr int kExitUnavailable = 69;  // DDS or a device could not be opened
-inline constexpr int kExitSoftware = 70;  // unexpected error
-inline constexpr int kExitConfig = 78;    // bad configuration
+// What every service takes on its command line: --config FILE, --name NAME.
+struct CommandLine {
+  std::string name;                           // empty: the service's default name
+  std::optional<std::filesystem::path> config;
+};
+
+// Adds --config and --name to a program's command line (the logger's verbs
+// that run as a service use it; Service(argc, argv, ...) does it for the rest).
+void add_options(CLI::App& app, CommandLine& line);
+
+// The help's footer about DDS settings, the same for every service.
+extern const char* const kDdsHelp;
 
 class Service {
  public:
-  // Parses --config FILE, --name NAME, --set-dds-vendor V (tests), --help.
+  // Parses --config FILE, --name NAME, --help (chassis/cli/cli.hpp), then as
+  // Service(line, ...). --help and a bad command line end the process through
+  // run()'s exit code (0 and 64).
+  Service(int argc, char** argv, std::string_view default_name, std::string_view summary);
   // Blocks SIGINT/SIGTERM in every thread and waits for them in one of its
   // own, so vendor threads never see them. Loads the configuration and
   // creates the participant (DDS settings from the environment, overridden by
   // the configuration's `dds:` section).
-  Service(int argc, char** argv, std::string_view default_name, std::string_view summary);
+  Service(const CommandLine& line, std::string_view default_name);
   ~Service();
   Service(const Service&) = delete;
   Service& operator=(const Service&) = delete;
@@ -85,6 +99,8 @@ class Service {
   bool wait_for_stop(std::chrono::milliseconds timeout);
 
  private:
+  void start(const CommandLine& line, std::string_view default_name);
+
   std::string service_;
   std::string name_;
   std::optional<std::filesystem::path> config_path_;
@@ -109,10 +125,14 @@ class Service {
   std::unique_ptr<StatusReporter> status_;  // after participant_: stopped before it goes
 };
 
-// Runs `body` with a Service, turning errors into a message and an exit code:
-// config::Error -> 78, dds::Error -> 69, other exceptions -> 70.
+// Runs `body` with a Service, turning errors into a message and an exit code
+// (chassis/core/exit_code.hpp): config::Error -> kConfig, dds::Error ->
+// kUnavailable, other exceptions -> kSoftware; --help -> kOk, a bad command
+// line -> kUsage.
 int run(int argc, char** argv, std::string_view default_name, std::string_view summary,
         const std::function<int(Service&)>& body);
+// The same for a command line its program parsed itself.
+int run(const CommandLine& line, std::string_view default_name, const std::function<int(Service&)>& body);
 
 // The host name, for "<service>@<host>" and ServiceStatus.host: CHASSIS_HOST
 // (a launcher sets it to the deployment's host name, which need not be the
