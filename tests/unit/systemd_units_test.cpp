@@ -99,6 +99,31 @@ TEST(SystemdUnits, DependenciesRestartPoliciesVendorsAndAffinity) {
   EXPECT_TRUE(has_line(teleop, "ExecStart=" + testing::bin("distributor") + " --name teleop"));
 }
 
+// A unit sets exactly the variables the launcher gives the same service: one
+// builder (service_environment) for both ways of running it.
+TEST(SystemdUnits, EachUnitsEnvironmentIsTheOneTheLauncherBuilds) {
+  for (const char* file : {"deploy/three_hosts_mixed_dds.yaml", "deploy/sim.yaml"}) {
+    const auto d = load(file);
+    for (const auto& h : d.hosts) {
+      const fs::path dds_dir = d.multi_host() ? fs::path("/etc/chassis/dds") / h.name : fs::path();
+      const auto units = systemd_units(d, h, {dds_dir});
+      for (const auto* s : d.services_on(h.name)) {
+        std::vector<std::string> expected, got;
+        for (const auto& [k, v] : service_environment(d, h, *s, dds_dir)) {
+          expected.push_back("Environment=" + systemd_quote(k + "=" + v));
+        }
+        const auto& u = unit(units, service_unit_name(d, *s));
+        std::istringstream in(u.text);
+        for (std::string l; std::getline(in, l);) {
+          if (l.starts_with("Environment=")) got.push_back(l);
+        }
+        EXPECT_EQ(got, expected) << file << " " << s->name << "\n" << u.text;
+        EXPECT_EQ(service_environment(d, h, *s, dds_dir).at("CHASSIS_HOST"), h.name);
+      }
+    }
+  }
+}
+
 TEST(SystemdUnits, QuotingKeepsWordsSpecifiersAndVariablesLiteral) {
   EXPECT_EQ(systemd_quote("/usr/bin/x"), "/usr/bin/x");
   EXPECT_EQ(systemd_quote("a b"), "\"a b\"");

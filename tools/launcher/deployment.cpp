@@ -260,6 +260,21 @@ std::vector<std::string> command_line(const ServiceSpec& s) {
   return argv;
 }
 
+std::map<std::string, std::string> service_environment(const Deployment& d, const HostSpec& host,
+                                                       const ServiceSpec& s,
+                                                       const std::filesystem::path& dds_config_dir) {
+  std::map<std::string, std::string> env;
+  const DdsSettings dds = d.dds_for(s);
+  if (dds.vendor) env["CHASSIS_DDS"] = *dds.vendor;
+  if (dds.domain) env["CHASSIS_DDS_DOMAIN"] = std::to_string(*dds.domain);
+  if (dds.partition) env["CHASSIS_DDS_PARTITION"] = *dds.partition;
+  if (!dds_config_dir.empty()) env["CHASSIS_DDS_CONFIG_DIR"] = dds_config_dir.string();
+  env["CHASSIS_HOST"] = host.name;
+  if (s.priority > 0) env["CHASSIS_RT_PRIORITY"] = std::to_string(s.priority);
+  for (const auto& [k, v] : s.env) env[k] = v;
+  return env;
+}
+
 std::vector<const ServiceSpec*> Deployment::services_on(const std::string& h) const {
   std::vector<const ServiceSpec*> out;
   for (const auto& s : services) {

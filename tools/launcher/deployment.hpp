@@ -104,4 +104,14 @@ std::string to_string(Restart r);
 // differs from the executable's), args — as the launcher and systemd run it.
 std::vector<std::string> command_line(const ServiceSpec& s);
 
+// The variables the deployment gives a service, on top of the environment it
+// inherits: its DDS vendor, domain and partition (deployment < host <
+// service), the host's generated DDS configuration (`dds_config_dir`, empty
+// for none), CHASSIS_HOST, CHASSIS_RT_PRIORITY and the service's own `env:`.
+// The one builder for both ways of running a service: the launcher
+// (supervisor.cpp) and the systemd units (systemd.cpp).
+std::map<std::string, std::string> service_environment(const Deployment& d, const HostSpec& host,
+                                                       const ServiceSpec& s,
+                                                       const std::filesystem::path& dds_config_dir);
+
 }  // namespace chassis::launcher

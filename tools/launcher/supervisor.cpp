@@ -17,6 +17,7 @@
 #include <stdexcept>
 
 #include "chassis/core/clock.hpp"
+#include "chassis/core/exit_code.hpp"
 #include "chassis/service/topics.hpp"
 
 extern char** environ;
@@ -141,22 +142,14 @@ bool Supervisor::spawn(Child& c) {
   const ServiceSpec& s = *c.spec;
   std::vector<std::string> argv = command_line(s);
 
+  // The launcher's own environment, under what the deployment sets.
   std::map<std::string, std::string> env;
   for (char** e = environ; *e != nullptr; ++e) {
     const std::string kv = *e;
     const auto eq = kv.find('=');
     if (eq != std::string::npos) env[kv.substr(0, eq)] = kv.substr(eq + 1);
   }
-  auto apply = [&](const DdsSettings& d) {
-    if (d.vendor) env["CHASSIS_DDS"] = *d.vendor;
-    if (d.domain) env["CHASSIS_DDS_DOMAIN"] = std::to_string(*d.domain);
-    if (d.partition) env["CHASSIS_DDS_PARTITION"] = *d.partition;
-  };
-  apply(deployment_.dds_for(s));
-  if (!options_.dds_config_dir.empty()) env["CHASSIS_DDS_CONFIG_DIR"] = options_.dds_config_dir.string();
-  env["CHASSIS_HOST"] = host_.name;
-  if (s.priority > 0) env["CHASSIS_RT_PRIORITY"] = std::to_string(s.priority);
-  for (const auto& [k, v] : s.env) env[k] = v;
+  for (auto& [k, v] : service_environment(deployment_, host_, s, options_.dds_config_dir)) env[k] = std::move(v);
 
   int fds[2];
   if (pipe2(fds, O_CLOEXEC) != 0) {
@@ -214,7 +207,7 @@ bool Supervisor::spawn(Child& c) {
     execve(args[0], args.data(), envp.data());
     const char msg[] = "launcher: exec failed\n";
     (void)!write(STDERR_FILENO, msg, sizeof msg - 1);
-    _exit(127);
+    _exit(chassis::exit_code::kExecFailed);
   }
   setpgid(pid, pid);  // also from here, so it holds before we signal the group
   close(fds[1]);
@@ -301,7 +294,7 @@ void Supervisor::on_exit(Child& c, int status) {
   }
   if (s.name == options_.exit_with) {
     say("%s finished: stopping the host", s.name.c_str());
-    if (failed(status)) result_ = 1;
+    if (failed(status)) result_ = exit_code::kFailure;
     stopping_ = true;
     publish_status();
     return;
@@ -323,7 +316,7 @@ void Supervisor::on_exit(Child& c, int status) {
   c.gave_up = true;
   if (s.required && (failed(status) || s.restart == Restart::Always)) {
     say("%s is required: stopping the host", s.name.c_str());
-    result_ = 1;
+    result_ = exit_code::kFailure;
     stopping_ = true;
   }
   publish_status();
@@ -490,18 +483,18 @@ int Supervisor::run() {
   for (auto& c : children_) {
     if (stopping_) break;
     if (!spawn(c) || !wait_ready(c)) {
-      if (!stopping_) result_ = 1;
+      if (!stopping_) result_ = exit_code::kFailure;
       break;
     }
   }
-  if (!stopping_ && result_ == 0) {
+  if (!stopping_ && result_ == exit_code::kOk) {
     say("all %zu services up", children_.size());
     std::printf("launch ready\n");
     std::fflush(stdout);
   }
-  while (!stopping_ && result_ == 0) pump(std::chrono::milliseconds(100));
+  while (!stopping_ && result_ == exit_code::kOk) pump(std::chrono::milliseconds(100));
   shutdown();
-  say("stopped%s", result_ == 0 ? "" : " (a service failed)");
+  say("stopped%s", result_ == exit_code::kOk ? "" : " (a service failed)");
   return result_;
 }
 

@@ -86,7 +86,7 @@ class Supervisor {
   int signal_fd_ = -1;
   int epoll_fd_ = -1;
   bool stopping_ = false;
-  int result_ = 0;
+  int result_ = 0;  // chassis::exit_code: kOk, or kFailure once a service failed
   std::FILE* own_log_ = nullptr;
 
   // Health on DDS, created after the signal mask is in place so that no

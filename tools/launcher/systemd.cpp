@@ -40,20 +40,13 @@ std::string header(const Deployment& d, const HostSpec& host) {
          host.name + "').\n# Edit the deployment file and install again; changes made here are overwritten.\n";
 }
 
-// The environment a service runs with, as the launcher sets it (supervisor.cpp).
+// What the launcher sets (service_environment), checked against what
+// systemd's Environment= accepts.
 std::map<std::string, std::string> environment(const Deployment& d, const HostSpec& host, const ServiceSpec& s,
                                                const UnitOptions& o) {
-  std::map<std::string, std::string> env;
-  const DdsSettings dds = d.dds_for(s);
-  if (dds.vendor) env["CHASSIS_DDS"] = *dds.vendor;
-  if (dds.domain) env["CHASSIS_DDS_DOMAIN"] = std::to_string(*dds.domain);
-  if (dds.partition) env["CHASSIS_DDS_PARTITION"] = *dds.partition;
-  if (!o.dds_config_dir.empty()) env["CHASSIS_DDS_CONFIG_DIR"] = o.dds_config_dir.string();
-  env["CHASSIS_HOST"] = host.name;
-  if (s.priority > 0) env["CHASSIS_RT_PRIORITY"] = std::to_string(s.priority);
-  for (const auto& [k, v] : s.env) {
+  auto env = service_environment(d, host, s, o.dds_config_dir);
+  for (const auto& [k, v] : env) {
     if (!valid_env_name(k)) throw std::runtime_error(s.config_line + ": env: '" + k + "' is not a variable name systemd accepts");
-    env[k] = v;
   }
   return env;
 }
