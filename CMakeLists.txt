@@ -3,7 +3,7 @@ project(chassis VERSION 0.1.0
         DESCRIPTION "DDS vehicle stack for a four-Mecanum-wheel electric chassis"
         LANGUAGES C CXX)
 
-# idlc's generated C does not compile as C++ (notes/dds-on-debian.md), hence C.
+# idlc's generated C does not compile as C++ (docs/architecture.md §7), hence C.
 option(CHASSIS_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
 option(CHASSIS_BUILD_TESTS "Build the test suite" ON)
 option(CHASSIS_BUILD_BENCHMARKS "Build the benchmark tools" ON)

@@ -23,6 +23,13 @@ function(chassis_test name)
   gtest_discover_tests(${name} PROPERTIES ${props} DISCOVERY_TIMEOUT 30)
 endfunction()
 
+# Every link, path, section citation and README header points into the tree
+# (tools/check_references.py); the self-test shows it finds planted breaks.
+add_test(NAME references COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/check_references.py
+                                 --root ${PROJECT_SOURCE_DIR})
+add_test(NAME references_self_test COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/check_references.py --self-test)
+set_tests_properties(references references_self_test PROPERTIES LABELS unit TIMEOUT 60)
+
 add_subdirectory(support)
 add_subdirectory(unit)
 add_subdirectory(integration)

@@ -244,7 +244,7 @@ class Parser:
         name = self.ident()
         scoped = self.scoped(scope, name)
         if "final" not in annotations:
-            self.err(f"struct {name} must be @final: cross-vendor traffic needs XCDR1 (notes/dds-on-debian.md)")
+            self.err(f"struct {name} must be @final: cross-vendor traffic needs XCDR1 (docs/architecture.md §7)")
         for a in annotations:
             if a != "final":
                 self.err(f"unsupported annotation @{a} on struct {name}")

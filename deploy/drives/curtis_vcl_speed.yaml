@@ -1,6 +1,6 @@
 # A Curtis 1234/1236/1238 AC motor controller running a VCL program in speed
-# mode, with the PDO map of the public Curtis integration described in
-# /work/shared/notes/curtis-1236.md. Everything here is what the VCL program
+# mode, with the PDO map of a public Curtis integration
+# (docs/architecture.md §8). Everything here is what the VCL program
 # defines, not a CANopen device profile: check it against your program's
 # Setup_Mailbox calls (COB-IDs, byte order, scaling) before driving a vehicle.
 name: curtis-vcl-speed

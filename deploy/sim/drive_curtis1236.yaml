@@ -68,7 +68,7 @@ controller:
   # Throttle mode: |throttle| at or below this commands zero speed. Assumed.
   throttle_deadband_pct: 2
   # Watchdog: no command for this long -> fault 72 PDO_TIMEOUT, ramp to a
-  # stop; cleared when commands return (notes/curtis-1236.md). Brief: ~100 ms.
+  # stop; cleared when commands return (docs/architecture.md §8). Brief: ~100 ms.
   command_timeout_ms: 100
 
 thermal:

@@ -18,7 +18,7 @@ foreach(idl ${CHASSIS_IDL_FILES})
 endforeach()
 
 # fastddsgen without -typeobject: a TypeInformation from Fast DDS 2.9 breaks
-# Cyclone's discovery (notes/dds-on-debian.md). -t keeps its temp files here.
+# Cyclone's discovery (docs/architecture.md §7). -t keeps its temp files here.
 add_custom_command(
   OUTPUT ${fast_out}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${gen}/fastdds ${gen}/fastdds-tmp

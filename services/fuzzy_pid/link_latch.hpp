@@ -1,4 +1,4 @@
-// The stop that a lost link latches (design §8: recovery only on an explicit
+// The stop that a lost link latches (docs/architecture.md §5: recovery only on an explicit
 // reset). When the wheel targets go stale while the drive chain was enabled
 // — the planner or distributor died, or the network to the computer they run
 // on was cut — the controller ramps the wheels to zero as for any stale

@@ -3,7 +3,7 @@
 // omnidirectional motion and path following, with every output shaped by the
 // per-axis speed, acceleration and jerk limits. No DDS here: main.cpp wires it.
 //
-// Safety (design §8): a silent operator (no valid OperatorInput within the
+// Safety (docs/architecture.md §5): a silent operator (no valid OperatorInput within the
 // timeout), a released deadman, or a path without odometry brings the
 // vehicle to a controlled stop at the deceleration limit — never "keep the
 // last command". An e-stop zeroes the output at once (the drives quick-stop)

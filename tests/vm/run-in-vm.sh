@@ -4,8 +4,8 @@
 # file system and binaries: Debian's stock kernel under qemu (software
 # emulation, no KVM needed), a busybox initramfs, the host's / shared
 # read-only over 9p and chosen folders (the build tree) read-write at the same
-# paths, and the command run in a chroot of it. See
-# /work/shared/notes/linux-can-in-vm.md for how this was worked out.
+# paths, and the command run in a chroot of it. tests/vm/README.md says how
+# it works and what it had to get right.
 #
 #   tests/vm/run-in-vm.sh [options] -- COMMAND [ARGS...]
 #

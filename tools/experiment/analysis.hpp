@@ -1,5 +1,5 @@
-// The metrics of the paper's §3, computed from a recording
-// (../shared/reference/experiments.md says how each is read).
+// The metrics of the paper's §3, computed from a recording; how each is
+// read is said at its function below, the targets are in main.cpp's catalogue.
 #pragma once
 
 #include <optional>

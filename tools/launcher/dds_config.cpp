@@ -47,7 +47,7 @@ void cyclone(XMLDocument& doc, const Deployment& d, const HostSpec& host, const 
   }
   XMLElement* domain = require(root, {"Domain"}, source);
   // Cyclone uses one interface; with several it picks one arbitrarily
-  // (notes/dds-on-debian.md), so it is pinned, and with multicast off
+  // (docs/architecture.md §7), so it is pinned, and with multicast off
   // discovery runs on the peers below whatever the network offers.
   XMLElement* interfaces = require(domain, {"General", "Interfaces"}, source);
   interfaces->DeleteChildren();

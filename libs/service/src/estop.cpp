@@ -40,7 +40,7 @@ std::string EStopMonitor::reason() const {
 
 // Nothing is published at start-up: a restarted process must not clear the
 // "engaged" its previous instance left in every monitor — only an explicit
-// release does (design §8: recovery only on an explicit reset).
+// release does (docs/architecture.md §5: recovery only on an explicit reset).
 EStopSwitch::EStopSwitch(const dds::Participant& p) : writer_(topics::writer(p, topics::estop)) {}
 
 void EStopSwitch::engage(std::string_view reason) {

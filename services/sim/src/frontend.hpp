@@ -12,7 +12,7 @@
 
 namespace chassis::sim {
 
-// Why a MotorCommands must not reach the drives (design §8: a non-finite or
+// Why a MotorCommands must not reach the drives (docs/architecture.md §5: a non-finite or
 // out-of-range value is rejected and the last safe command held), or nullopt.
 // Only the array the mode selects is checked; the other is not used.
 [[nodiscard]] std::optional<std::string_view> reject_reason(const msg::MotorCommands& c);

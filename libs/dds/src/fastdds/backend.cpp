@@ -60,7 +60,7 @@ class ChassisType final : public fdds::TopicDataType {
     m_typeSize = inner_ ? inner_->m_typeSize : kRawMaxBytes + 4;
     m_isGetKeyDefined = false;  // every project type is keyless
     // A TypeInformation from Fast DDS 2.9 makes Cyclone drop the endpoint
-    // (notes/dds-on-debian.md), so none is sent.
+    // (docs/architecture.md §7), so none is sent.
     auto_fill_type_information(false);
     auto_fill_type_object(false);
   }
@@ -359,7 +359,7 @@ class FastParticipant final : public ParticipantBackend, public fdds::DomainPart
     }
     pqos.name(options.name.empty() ? "chassis" : options.name);
     // Data events go to the readers' own listeners, not to this one
-    // (notes/dds-on-debian.md: the default mask swallows them).
+    // (docs/architecture.md §7: the default mask swallows them).
     participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain_id), pqos, this,
                                                fdds::StatusMask::none());
     if (participant_ == nullptr) {

@@ -1,4 +1,4 @@
-// The one clock of the stack (design §5): wall-clock nanoseconds for source
+// The one clock of the stack (docs/architecture.md §4): wall-clock nanoseconds for source
 // timestamps, so recordings from several hosts line up (chrony/PTP keep
 // CLOCK_REALTIME in step); CLOCK_MONOTONIC for deadlines, timeouts and loop
 // timing, which must not jump when the wall clock is corrected.

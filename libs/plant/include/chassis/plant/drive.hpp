@@ -12,7 +12,7 @@
 //           --gearbox (ratio N, efficiency eta)--> torque at the wheel.
 //
 // Its watchdog faults with 72 PDO_TIMEOUT when commands stop arriving
-// (notes/curtis-1236.md) and ramps the motor to a stop; the fault clears when
+// (docs/architecture.md §8) and ramps the motor to a stop; the fault clears when
 // commands return. Quick stop (a command bit, or the e-stop input) ramps to
 // zero at the quick-stop rate and then switches the bridge off.
 //
@@ -24,7 +24,7 @@
 
 namespace chassis::plant {
 
-// Curtis fault codes the model raises (notes/curtis-1236.md).
+// Curtis fault codes the model raises (docs/architecture.md §8).
 inline constexpr std::uint16_t kFaultNone = 0;
 inline constexpr std::uint16_t kFaultPdoTimeout = 72;
 

@@ -1,7 +1,7 @@
 // A periodic loop on absolute CLOCK_MONOTONIC deadlines, in its own thread at
 // SCHED_FIFO priority, with its memory locked and pre-faulted before the first
 // cycle — the shape of a realtime_tools / cyclictest loop, packaged once so
-// that fuzzy_pid (design §4) and anything else periodic share it.
+// that fuzzy_pid (docs/architecture.md §2) and anything else periodic share it.
 //
 //   chassis::rt::PeriodicLoop loop({.name = "fuzzy_pid", .period_ns = 1'000'000,
 //                                   .priority = 80, .cpus = {1}, .lock_memory = true});

@@ -1,4 +1,4 @@
-// The latched e-stop every service obeys (design §8). Any process may engage
+// The latched e-stop every service obeys (docs/architecture.md §5). Any process may engage
 // it; it holds while the latest sample of any writer says engaged, and a
 // late-joining process learns the current state (transient-local).
 #pragma once

@@ -1,4 +1,4 @@
-// The topics of design §4: one name and one QoS profile each, in one place.
+// The topics of docs/architecture.md §3: one name and one QoS profile each, in one place.
 //
 // Staleness is judged by each consumer on CLOCK_MONOTONIC against its own
 // configured timeout, not by DDS deadlines: a DDS deadline must be offered by
