@@ -3,7 +3,10 @@
 # Evaluation never allocates, so the real-time loop may call it.
 add_library(chassis_fuzzy SHARED
   src/membership.cpp
-  src/engine.cpp
+  src/validate.cpp
+  src/compile.cpp
+  src/evaluate.cpp
+  src/rule_table.cpp
   src/query_table.cpp
   src/rule_text.cpp
   src/yaml.cpp
@@ -20,4 +23,5 @@ chassis_executable(fuzzy_tool SOURCES tool/fuzzy_tool.cpp LIBS chassis::fuzzy ch
 # cost model); the aggregation loops of evaluate() have data-dependent
 # bounds. The dynamic model lets it use SSE2 there: 7.8k instead of 9.1k
 # instructions per inference (callgrind), about 1.5x faster in fuzzy_bench.
-set_source_files_properties(src/engine.cpp PROPERTIES COMPILE_OPTIONS "-fvect-cost-model=dynamic")
+# Only the hot path is built so (evaluate.cpp holds nothing else).
+set_source_files_properties(src/evaluate.cpp PROPERTIES COMPILE_OPTIONS "-fvect-cost-model=dynamic")

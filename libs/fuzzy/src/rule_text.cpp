@@ -1,4 +1,6 @@
-// The rule grammar shared by FLL "rule:" lines and the YAML "rules:" list.
+// The rule grammar shared by FLL "rule:" lines and the YAML "rules:" list,
+// both ways: text to Rule (parse_rule) and Rule to text (to_string), and the
+// defuzzifiers' names as the formats spell them.
 #include <stdexcept>
 
 #include "chassis/fuzzy/io.hpp"
@@ -13,6 +15,26 @@ bool is_hedge(std::string_view w) {
 }
 
 }  // namespace
+
+std::string_view defuzzifier_name(Defuzzifier d) noexcept {
+  return d == Defuzzifier::Centroid ? "centroid" : "squared_centroid";
+}
+
+std::string to_string(const Rule& rule) {
+  std::string s = "if ";
+  for (std::size_t i = 0; i < rule.antecedents.size(); ++i) {
+    const Antecedent& a = rule.antecedents[i];
+    if (i > 0) s += rule.connective == Connective::And ? " and " : " or ";
+    s += a.input + (a.negated ? " is not " : " is ") + a.term;
+  }
+  s += " then ";
+  for (std::size_t i = 0; i < rule.consequents.size(); ++i) {
+    if (i > 0) s += " and ";
+    s += rule.consequents[i].output + " is " + rule.consequents[i].term;
+  }
+  if (rule.weight != 1.0) s += " with " + text::number(rule.weight);
+  return s;
+}
 
 Rule parse_rule(std::string_view rule_text, const EngineSpec& spec) {
   const std::string_view body = text::trim(rule_text);
