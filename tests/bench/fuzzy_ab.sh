@@ -47,7 +47,7 @@ for side in a b; do
     valgrind --tool=callgrind --callgrind-out-file="$work/cg_$side.out" \
       "$dir/bin/fuzzy_tool" eval "$rules" < "$work/inputs.fld" > /dev/null 2>&1
     ir=$(callgrind_annotate --inclusive=yes "$work/cg_$side.out" 2>/dev/null \
-      | grep -m1 'Engine::evaluate' | awk '{ gsub(",", "", $1); print $1 }')
+      | awk '/Engine::evaluate/ && !done { gsub(",", "", $1); print $1; done = 1 }')
     echo "$side: Engine::evaluate $ir instructions over $rows inferences ($((ir / rows)) each)"
   fi
 done
