@@ -70,3 +70,6 @@ add_dependencies(deploy_files_test chassis-launch sim distributor fuzzy_pid plan
 chassis_test(health_test SOURCES health_test.cpp LIBS chassis::dds chassis::service chassis::core chassis::test_support
              LABELS integration)
 add_dependencies(health_test chassis-launch chassis-status distributor)
+
+# The topic catalog (libs/service) against writers in this process.
+chassis_test(topic_catalog_test SOURCES topic_catalog_test.cpp LIBS chassis::service chassis::dds chassis::test_support LABELS integration)

@@ -13,6 +13,7 @@ chassis_test(can_gateway_test SOURCES can_gateway_test.cpp LIBS chassis_can_gate
 chassis_test(drive_test SOURCES drive_test.cpp LIBS chassis::plant)
 chassis_test(mcap_test SOURCES mcap_test.cpp LIBS chassis::mcap chassis::core chassis::test_support)
 chassis_test(logger_common_test SOURCES logger_common_test.cpp LIBS chassis_logger)
+chassis_test(recorder_parts_test SOURCES recorder_parts_test.cpp LIBS chassis_logger chassis::mcap)
 
 chassis_test(fuzzy_engine_test SOURCES fuzzy_engine_test.cpp LIBS chassis::fuzzy chassis::counting_allocator)
 target_compile_definitions(fuzzy_engine_test PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
