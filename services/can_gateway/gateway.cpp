@@ -2,11 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <map>
 #include <numbers>
 
-#include "chassis/core/format.hpp"
 #include "chassis/core/units.hpp"
 
 namespace chassis::can_gateway {
@@ -14,135 +11,51 @@ namespace {
 
 using canopen::DriveCommand;
 using canopen::LinkPhase;
-using msg::DiagnosticLevel;
-
-using units::ms_to_ns;
 
 // Supervision (timeouts, SDO, heartbeats) runs at least this often.
 constexpr std::int64_t kPollNs = 2'000'000;
 // A WheelState waits for the TPDOs of the last SYNC at most this part of a period.
 constexpr double kWheelStateWait = 0.8;
-constexpr std::int64_t kStatsEveryNs = 10'000'000'000;
+constexpr std::int64_t kStatsEveryNs = 10 * units::kNsPerS;
+// Frame-driven events and link reports: at most one a second each.
+constexpr std::int64_t kEventRepeatNs = units::kNsPerS;
+
+Event event(EventKind k) {
+  Event e;
+  e.kind = k;
+  return e;
+}
 
 }  // namespace
 
-std::string_view to_string(State s) {
-  switch (s) {
-    case State::Starting: return "starting";
-    case State::Running: return "running";
-    case State::Faulted: return "faulted";
+// The Outputs& constructor: every event narrated at once, on this thread.
+class Gateway::DirectSink final : public EventSink {
+ public:
+  DirectSink(const Gateway& g, Outputs& out) : narrator_(g.config_, g.links_, g.bus_.name()), out_(out) {}
+  void event(const Event& e) override { narrator_.narrate(e, out_); }
+  void wheel_state(const msg::WheelState& s) override {
+    msg::WheelState copy = s;
+    out_.wheel_state(copy);
   }
-  return "?";
+
+ private:
+  Narrator narrator_;
+  Outputs& out_;
+};
+
+Gateway::Gateway(GatewayConfig config, can::Bus& bus, EventSink& sink)
+    : config_(std::move(config)), bus_(bus), sink_(&sink), control_period_ns_(units::ms_to_ns(1000.0 / config_.rate_hz)) {
+  make_links();
 }
-
-GatewayConfig load_config(const config::Node& root,
-                          const std::function<std::filesystem::path(const std::string&)>& resolve) {
-  GatewayConfig c;
-  c.bus = root.get<std::string>("bus");
-  c.bitrate_bps = root.get_or<double>("bitrate_bps", 500'000, config::in_range(10'000.0, 1'000'000.0));
-  c.max_bus_load = root.get_or<double>("max_bus_load_pct", 70, config::in_range(1.0, 100.0)) / 100.0;
-  const config::Node rate = root.at("rate_hz");
-  c.rate_hz = root.get<double>("rate_hz", config::in_range(1.0, 1000.0));
-  c.sync_period_ns = ms_to_ns(root.get_or<double>("sync_period_ms", 1000.0 / c.rate_hz, config::non_negative));
-  c.command_timeout_ns = ms_to_ns(root.get_or<double>("command_timeout_ms", 100, config::positive));
-  c.rearm_speed_radps = root.get_or<double>("rearm_speed_radps", 0.05, config::non_negative);
-  c.priority = root.get_or<int>("priority", 0, config::in_range(0, 99));
-  if (auto m = root.child("master_heartbeat")) {
-    c.master_node = m->get<canopen::NodeId>("node_id", config::in_range<canopen::NodeId>(1, canopen::kMaxNodeId));
-    c.master_heartbeat_ns = ms_to_ns(m->get<double>("period_ms", config::positive));
-  }
-  c.timeout_scale = root.get_or<double>("timeout_scale", 1.0, config::in_range(1.0, 20.0));
-  const config::Node drives = root.at("drives");
-  c.drives = canopen::load_drives_file(resolve(drives.as<std::string>()));
-  if (c.timeout_scale != 1.0) {
-    // One scaled copy per profile, shared by the drives that use it.
-    std::map<const canopen::DriveProfile*, std::shared_ptr<const canopen::DriveProfile>> scaled;
-    auto scale = [&](std::int64_t& ns) { ns = static_cast<std::int64_t>(static_cast<double>(ns) * c.timeout_scale); };
-    for (auto& d : c.drives) {
-      auto& s = scaled[d.profile.get()];
-      if (!s) {
-        auto p = std::make_shared<canopen::DriveProfile>(*d.profile);
-        scale(p->heartbeat_timeout_ns);
-        scale(p->sdo_timeout_ns);
-        scale(p->boot_timeout_ns);
-        scale(p->enable_timeout_ns);
-        scale(p->drive_watchdog_ns);
-        for (auto& t : p->tpdos) {
-          if (t.timeout_ns == 0) {
-            // DriveLink's default, three periods, made explicit so it scales too.
-            const std::int64_t control = ms_to_ns(1000.0 / c.rate_hz);
-            const std::int64_t period = t.transmission == canopen::Transmission::Sync ? c.sync_period_ns * t.sync_every : t.period_ns;
-            t.timeout_ns = 3 * std::max(period, control);
-          }
-          scale(t.timeout_ns);
-        }
-        s = p;
-      }
-      d.profile = s;
-    }
-  }
-
-  const std::int64_t period_ns = ms_to_ns(1000.0 / c.rate_hz);
-  if (c.command_timeout_ns < 2 * period_ns) {
-    root.at("command_timeout_ms").fail("must be at least two control periods (" + format("%.1f", 2000.0 / c.rate_hz) +
-                                       " ms at rate_hz " + format("%g", c.rate_hz) + "), or every jitter is a stale command");
-  }
-  for (const auto& d : c.drives) {
-    const auto& p = *d.profile;
-    for (const auto& t : p.tpdos) {
-      if (t.transmission == canopen::Transmission::Sync && c.sync_period_ns == 0) {
-        (root.has("sync_period_ms") ? root.at("sync_period_ms") : root)
-            .fail("profile '" + p.name + "' (" + p.source + ") sends TPDO '" + t.name +
-                  "' on SYNC: it needs a sync_period_ms > 0");
-      }
-    }
-    if (p.drive_watchdog_ns > 0 && p.drive_watchdog_ns < 3 * period_ns) {
-      rate.fail("the drives' own watchdog (drive_watchdog_ms " + format("%.0f", 1e-6 * static_cast<double>(p.drive_watchdog_ns)) +
-                " in profile '" + p.name + "') trips after less than three control periods at this rate; raise rate_hz or the watchdog");
-    }
-  }
-  if (c.master_node != 0) {
-    for (const auto& d : c.drives) {
-      if (d.node == c.master_node) root.at("master_heartbeat").at("node_id").fail("node id " + std::to_string(c.master_node) + " is drive '" + d.name + "'");
-    }
-  }
-  const auto load = bus_load(c);
-  if (load.load > c.max_bus_load) {
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "this configuration would load the bus to %.1f %%, %.1f points over the %.0f %% limit; ",
-                  100 * load.load, 100 * (load.load - c.max_bus_load), 100 * c.max_bus_load);
-    rate.fail(std::string(buf) + load.describe(3) +
-              ". Lower rate_hz, raise bitrate_bps (if the bus runs faster), send TPDOs less often in the profile, "
-              "or raise max_bus_load_pct");
-  }
-  return c;
-}
-
-std::vector<canopen::FrameStream> frame_streams(const GatewayConfig& c) {
-  std::vector<canopen::FrameStream> s;
-  const double sync_hz = c.sync_period_ns > 0 ? 1e9 / static_cast<double>(c.sync_period_ns) : 0.0;
-  const double rpdo_hz = 1e9 / static_cast<double>(c.min_tx_interval_ns());
-  char id[16];
-  for (const auto& d : c.drives) {
-    for (const auto& p : d.profile->rpdos) {
-      std::snprintf(id, sizeof id, "0x%03X", p.cob_id.resolve(d.node));
-      s.push_back({d.name + " " + p.name + " " + id, p.dlc, false, rpdo_hz});
-    }
-    for (const auto& p : d.profile->tpdos) {
-      std::snprintf(id, sizeof id, "0x%03X", p.cob_id.resolve(d.node));
-      s.push_back({d.name + " " + p.name + " " + id, p.dlc, false, p.rate_hz(sync_hz, c.rate_hz, false)});
-    }
-    s.push_back({d.name + " heartbeat", 1, false, 1e9 / static_cast<double>(d.profile->heartbeat_period_ns)});
-  }
-  if (sync_hz > 0) s.push_back({"SYNC 0x080", 0, false, sync_hz});
-  if (c.master_heartbeat_ns > 0) s.push_back({"master heartbeat", 1, false, 1e9 / static_cast<double>(c.master_heartbeat_ns)});
-  return s;
-}
-
-canopen::BusLoad bus_load(const GatewayConfig& c) { return canopen::estimate_bus_load(frame_streams(c), c.bitrate_bps); }
 
 Gateway::Gateway(GatewayConfig config, can::Bus& bus, Outputs& out)
-    : config_(std::move(config)), bus_(bus), out_(out), control_period_ns_(ms_to_ns(1000.0 / config_.rate_hz)) {
+    : config_(std::move(config)), bus_(bus), sink_(nullptr), control_period_ns_(units::ms_to_ns(1000.0 / config_.rate_hz)) {
+  make_links();
+  direct_ = std::make_unique<DirectSink>(*this, out);
+  sink_ = direct_.get();
+}
+
+void Gateway::make_links() {
   link_of_cob_.fill(-1);
   for (const auto& d : config_.drives) {
     links_.push_back(std::make_unique<canopen::DriveLink>(d, config_.sync_period_ns, control_period_ns_));
@@ -152,6 +65,18 @@ Gateway::Gateway(GatewayConfig config, can::Bus& bus, Outputs& out)
     for (std::uint32_t fc = 1; fc < 16; ++fc) link_of_cob_[fc << 7 | d.node] = index;
     for (const auto id : links_.back()->rx_cob_ids()) link_of_cob_[id & 0x7FF] = index;
   }
+  next_link_report_ns_.resize(links_.size());
+  // Everything tick() fills, sized once: a start-up's worth of frames per drive.
+  out_frames_.reserve(64 * links_.size() + 16);
+}
+
+Gateway::~Gateway() = default;
+
+bool Gateway::due(EventKind k, std::int64_t now_ns) {
+  auto& next = next_event_ns_[static_cast<std::size_t>(k)];
+  if (now_ns < next) return false;
+  next = now_ns + kEventRepeatNs;
+  return true;
 }
 
 void Gateway::start(std::int64_t now_ns) {
@@ -170,43 +95,43 @@ void Gateway::start(std::int64_t now_ns) {
   if (config_.master_heartbeat_ns > 0) heartbeat_ = canopen::PeriodicSchedule(config_.master_heartbeat_ns, now_ns);
   wheel_state_ = canopen::PeriodicSchedule(control_period_ns_, now_ns + control_period_ns_);
   next_report_ns_ = now_ns + kStatsEveryNs;
-  out_.diagnostic(DiagnosticLevel::Info, "startup", 0,
-                  "starting " + std::to_string(links_.size()) + " drives on " + bus_.name() + "; " + bus_load(config_).describe(2));
+  emit(event(EventKind::Startup));
 }
 
 void Gateway::command(const msg::MotorCommands& c, std::int64_t received_ns) {
-  auto refuse = [&](const std::string& key, const std::string& why) {
+  auto refuse = [&](Event e) {
     ++commands_refused_;
-    out_.diagnostic(DiagnosticLevel::Error, key, 0, "MotorCommands refused, the last valid one stays until it is stale: " + why);
+    emit(e);
   };
   if (c.mode != msg::CommandMode::Speed && c.mode != msg::CommandMode::Throttle) {
-    refuse("motor_commands.mode", "unknown command mode " + std::to_string(static_cast<int>(c.mode)));
+    auto e = event(EventKind::CommandModeUnknown);
+    e.value = static_cast<int>(c.mode);
+    refuse(e);
     return;
   }
   const bool speed = c.mode == msg::CommandMode::Speed;
   for (std::size_t w = 0; w < 4; ++w) {
     const double v = speed ? c.speed_radps[w] : c.throttle_pct[w];
-    if (!std::isfinite(v)) {
-      refuse("motor_commands.not_finite", std::string(speed ? "speed_radps[" : "throttle_pct[") + std::to_string(w) + "] is " + format("%g", v));
-      return;
-    }
-    if (!speed && std::abs(v) > 100.0) {
-      refuse("motor_commands.range", "throttle_pct[" + std::to_string(w) + "] = " + format("%g", v) + " is outside [-100, 100]");
+    if (!std::isfinite(v) || (!speed && std::abs(v) > 100.0)) {
+      auto e = event(std::isfinite(v) ? EventKind::CommandOutOfRange : EventKind::CommandNotFinite);
+      e.wheel = static_cast<std::uint8_t>(w);
+      e.value = v;
+      e.flag = speed;
+      refuse(e);
       return;
     }
   }
   if (!speed) {
-    for (const auto& l : links_) {
-      if (!l->accepts_throttle()) {
-        refuse("motor_commands.throttle_unsupported", l->label() + ": profile '" + l->config().profile->name +
-                                                          "' has no throttle and no full_scale_rpm to convert one");
+    for (std::size_t i = 0; i < links_.size(); ++i) {
+      if (!links_[i]->accepts_throttle()) {
+        auto e = event(EventKind::ThrottleUnsupported);
+        e.link = static_cast<std::int8_t>(i);
+        refuse(e);
         return;
       }
     }
   }
-  if (have_cmd_ && stale_reported_) {
-    out_.diagnostic(DiagnosticLevel::Info, "motor_commands.resumed", 0, "MotorCommands arrive again");
-  }
+  if (have_cmd_ && stale_reported_) emit(event(EventKind::CommandsResumed));
   stale_reported_ = false;
   cmd_ = c;
   cmd_ns_ = received_ns;
@@ -223,71 +148,81 @@ void Gateway::command(const msg::MotorCommands& c, std::int64_t received_ns) {
   if (zero && !c.quick_stop) armed_ = true;
 }
 
-void Gateway::external_stop(bool engaged, const std::string& reason) {
+void Gateway::external_stop(bool engaged, std::string_view reason) {
   if (engaged == external_stop_) return;
   external_stop_ = engaged;
-  external_reason_ = reason;
-  out_.diagnostic(engaged ? DiagnosticLevel::Warn : DiagnosticLevel::Info, "estop", 0,
-                  engaged ? "e-stop engaged (" + reason + "): every drive quick-stops"
-                          : "e-stop released: the drives follow commands again once a zero command arrives");
+  external_reason_.assign(reason);
+  auto e = event(EventKind::ExternalStop);
+  e.flag = engaged;
+  e.text.assign(external_reason_.view());
+  emit(e);
 }
 
 void Gateway::reset(std::int64_t now_ns) {
   if (state_ != State::Faulted) {
-    out_.diagnostic(DiagnosticLevel::Info, "reset", 0, "reset requested; nothing to reset (" + std::string(to_string(state_)) + ")");
+    auto e = event(EventKind::ResetNothing);
+    e.state = state_;
+    emit(e);
     return;
   }
   if (bus_off_) {
-    out_.diagnostic(DiagnosticLevel::Error, "reset.refused", 0,
-                    "reset refused: the CAN controller on " + bus_.name() + " is still bus-off (restart it: ip link set DEV type can restart, or set restart-ms)");
+    emit(event(EventKind::ResetRefusedBusOff));
     return;
   }
-  std::string which;
-  for (auto& l : links_) {
-    if (l->failed()) {
-      which += (which.empty() ? "" : ", ") + l->name();
-      l->recover(now_ns);
+  auto e = event(EventKind::ResetRequested);
+  for (std::size_t i = 0; i < links_.size(); ++i) {
+    if (links_[i]->failed()) {
+      e.count |= std::uint64_t{1} << i;
+      links_[i]->recover(now_ns);
     }
   }
   state_ = State::Starting;
   recovering_ = true;
   armed_ = false;
-  out_.diagnostic(DiagnosticLevel::Info, "reset", 0,
-                  "reset requested: " + (which.empty() ? std::string("no drive failed; re-arming") : "recovering " + which));
+  emit(e);
 }
 
-void Gateway::fault(const std::string& key, const std::string& reason, DiagnosticLevel level) {
-  out_.diagnostic(level, key, 0, reason + (state_ == State::Faulted ? "" : "; every drive stopped until an explicit reset"));
+// Latches Faulted: every drive stopped and the e-stop engaged (by the
+// narrator) until an explicit reset. `reason` is kept for fault_reason().
+void Gateway::fault(Event e, std::string reason) {
+  e.state = state_;  // Faulted already: a further fault, reported but not latched again
+  e.text.assign(reason);
+  emit(e);
   if (state_ == State::Faulted) return;
   state_ = State::Faulted;
-  fault_reason_ = reason;
+  fault_reason_ = std::move(reason);
   recovering_ = false;
   armed_ = false;
-  out_.estop(true, "can_gateway: " + reason);
 }
 
 void Gateway::on_error_frame(const can::Frame& f, std::int64_t now_ns) {
-  (void)now_ns;
-  const auto e = can::decode_error_frame(f);
+  const auto e = can::decode_error_frame(f, false);  // the narrator describes it
   if (e.bus_off) {
     bus_off_ = true;
     bus_state_ = can::BusState::BusOff;
-    fault("can.bus_off", "CAN bus-off on " + bus_.name() + ": " + e.description, DiagnosticLevel::Error);
+    auto ev = event(EventKind::BusOff);
+    ev.frame = f;
+    fault(ev, "CAN bus-off on " + bus_.name() + ": " + can::decode_error_frame(f).description);
     return;
   }
   if (e.restarted) {
     bus_off_ = false;
     bus_state_ = can::BusState::ErrorActive;
-    out_.diagnostic(DiagnosticLevel::Warn, "can.restarted", 0, "CAN controller on " + bus_.name() + " restarted after bus-off");
+    emit(event(EventKind::CanRestarted));
     return;
   }
   if (e.state && *e.state != bus_state_) {
     bus_state_ = *e.state;
-    out_.diagnostic(*e.state == can::BusState::ErrorActive ? DiagnosticLevel::Info : DiagnosticLevel::Warn, "can.error_state", 0,
-                    "CAN controller on " + bus_.name() + " " + std::string(can::to_string(*e.state)) + ": " + e.description);
+    auto ev = event(EventKind::CanErrorState);
+    ev.frame = f;
+    emit(ev);
     return;
   }
-  out_.diagnostic(DiagnosticLevel::Warn, "can.error", 0, "CAN error on " + bus_.name() + ": " + e.description);
+  if (due(EventKind::CanError, now_ns)) {
+    auto ev = event(EventKind::CanError);
+    ev.frame = f;
+    emit(ev);
+  }
 }
 
 void Gateway::on_frames(std::span<const can::Frame> frames, std::int64_t now_ns) {
@@ -300,21 +235,28 @@ void Gateway::on_frames(std::span<const can::Frame> frames, std::int64_t now_ns)
       // Receiving again: the controller is back on the bus.
       bus_off_ = false;
       bus_state_ = can::BusState::ErrorActive;
-      out_.diagnostic(DiagnosticLevel::Warn, "can.restarted", 0, "CAN frames arrive again on " + bus_.name() + " after bus-off");
+      auto e = event(EventKind::CanRestarted);
+      e.flag = true;
+      emit(e);
     }
     const int index = f.extended || f.id > can::kMaxStandardId ? -1 : link_of_cob_[f.id];
     if (index >= 0) {
       links_[static_cast<std::size_t>(index)]->on_frame(f, now_ns);
       continue;
     }
+    EventKind kind = EventKind::UnknownFrame;
     if (!f.extended && f.id == canopen::cob::kNmt) {
-      out_.diagnostic(DiagnosticLevel::Warn, "can.foreign_nmt", 0, "an NMT command from another node: " + can::to_string(f) + " (two NMT masters on one bus?)");
+      kind = EventKind::ForeignNmt;
     } else if (!f.extended && f.id == canopen::cob::kSync) {
-      out_.diagnostic(DiagnosticLevel::Warn, "can.foreign_sync", 0, "a SYNC from another producer: " + can::to_string(f));
+      kind = EventKind::ForeignSync;
     } else {
       ++frames_unknown_;
-      out_.diagnostic(DiagnosticLevel::Warn, "can.frame.unknown", 0,
-                      "frame from no configured drive: " + can::to_string(f) + " (" + std::to_string(frames_unknown_) + " so far)");
+    }
+    if (due(kind, now_ns)) {
+      auto e = event(kind);
+      e.frame = f;
+      e.count = frames_unknown_;
+      emit(e);
     }
   }
 }
@@ -327,7 +269,7 @@ std::string Gateway::holding_reason() const {
   if (state_ == State::Faulted) return "faulted: " + fault_reason_;
   if (state_ == State::Starting) return recovering_ ? "recovering after a reset" : "starting";
   if (bus_off_) return "bus-off";
-  if (external_stop_) return "e-stop: " + external_reason_;
+  if (external_stop_) return "e-stop: " + std::string(external_reason_.view());
   if (!have_cmd_) return "no MotorCommands yet";
   if (stale_reported_) return "MotorCommands stale";
   if (cmd_.quick_stop) return "quick stop commanded";
@@ -368,16 +310,20 @@ void Gateway::shutdown(std::int64_t now_ns) {
   shutting_down_ = true;
   out_frames_.clear();
   send_commands(now_ns, false);
-  send(out_frames_);
+  send(out_frames_, now_ns);
   out_frames_.clear();
 }
 
-void Gateway::send(const std::vector<can::Frame>& frames) {
+void Gateway::send(const std::vector<can::Frame>& frames, std::int64_t now_ns) {
   for (const auto& f : frames) {
     if (bus_.send(f) == can::SendResult::Failed) {
       ++tx_failed_;
-      out_.diagnostic(DiagnosticLevel::Error, "can.tx_failed", 0,
-                      "cannot send on " + bus_.name() + ": " + bus_.last_error() + " (" + std::to_string(tx_failed_) + " so far)");
+      if (due(EventKind::TxFailed, now_ns)) {
+        auto e = event(EventKind::TxFailed);
+        e.count = tx_failed_;
+        e.text.assign(bus_.last_error());
+        emit(e);
+      }
     }
   }
 }
@@ -395,8 +341,7 @@ void Gateway::send_commands(std::int64_t now_ns, bool refresh) {
   if (refresh_due_ns_ <= now_ns - control_period_ns_) refresh_due_ns_ = now_ns + control_period_ns_;
 }
 
-void Gateway::publish_wheel_state(std::int64_t now_ns) {
-  (void)now_ns;
+void Gateway::publish_wheel_state() {
   msg::WheelState s{};
   for (const auto& l : links_) {
     const auto& cfg = l->config();
@@ -415,65 +360,61 @@ void Gateway::publish_wheel_state(std::int64_t now_ns) {
     s.status[w] = st;
     s.fault_code[w] = t.fault_code;
   }
-  out_.wheel_state(s);
+  sink_->wheel_state(s);
 }
 
-void Gateway::report_links() {
-  for (auto& l : links_) {
-    l->drain_reports([&](const std::string& key, std::uint64_t count, const std::string& message) {
-      out_.diagnostic(DiagnosticLevel::Warn, key, static_cast<std::uint32_t>(count), message + " (" + std::to_string(count) + " so far)");
-    });
-  }
-}
-
-std::int64_t Gateway::tick(std::int64_t now_ns) {
-  out_frames_.clear();
-  for (auto& l : links_) l->poll(now_ns, out_frames_);
-
+// Start-up done or failed; a drive failing while running.
+void Gateway::advance_state() {
   if (state_ == State::Starting) {
     const bool done = std::all_of(links_.begin(), links_.end(), [](const auto& l) { return l->running() || l->failed(); });
-    if (done) {
-      std::string failures;
-      for (const auto& l : links_) {
-        if (l->failed()) failures += (failures.empty() ? "" : "; ") + l->failure();
-      }
-      if (!failures.empty()) {
-        fault(recovering_ ? "reset.failed" : "startup.failed", (recovering_ ? "recovery failed: " : "start-up failed: ") + failures,
-              DiagnosticLevel::Fatal);
-      } else {
-        state_ = State::Running;
-        armed_ = false;
-        if (recovering_) {
-          out_.estop(false, "");
-          out_.diagnostic(DiagnosticLevel::Info, "reset.done", 0,
-                          "every drive operational and enabled again (was: " + fault_reason_ + "); the drives follow commands once a zero command arrives");
-          fault_reason_.clear();
-          recovering_ = false;
-        } else {
-          out_.diagnostic(DiagnosticLevel::Info, "startup.done", 0, "every drive operational and enabled");
-          out_.started();
-        }
-      }
+    if (!done) return;
+    std::string failures;
+    for (const auto& l : links_) {
+      if (l->failed()) failures += (failures.empty() ? "" : "; ") + l->failure();
+    }
+    if (!failures.empty()) {
+      fault(event(recovering_ ? EventKind::ResetFailed : EventKind::StartupFailed),
+            (recovering_ ? "recovery failed: " : "start-up failed: ") + failures);
+      return;
+    }
+    state_ = State::Running;
+    armed_ = false;
+    if (recovering_) {
+      auto e = event(EventKind::ResetDone);
+      e.text.assign(fault_reason_);
+      emit(e);
+      fault_reason_.clear();
+      recovering_ = false;
+    } else {
+      emit(event(EventKind::StartupDone));
     }
   } else if (state_ == State::Running) {
-    for (const auto& l : links_) {
-      if (l->failed()) {
-        fault(l->name() + "." + std::string(canopen::to_string(l->failure_kind())), l->failure(), DiagnosticLevel::Error);
+    for (std::size_t i = 0; i < links_.size(); ++i) {
+      if (links_[i]->failed()) {
+        auto e = event(EventKind::DriveFailed);
+        e.link = static_cast<std::int8_t>(i);
+        e.failure = links_[i]->failure_kind();
+        fault(e, links_[i]->failure());
         break;
       }
     }
   }
+}
 
-  // Stopping conditions close the restart interlock.
+// Stale commands stop the drives; stopping conditions close the restart interlock.
+void Gateway::supervise_commands(std::int64_t now_ns) {
   if (command_stale(now_ns) && !stale_reported_) {
     stale_reported_ = true;
-    out_.diagnostic(DiagnosticLevel::Warn, "motor_commands.stale", 0,
-                    "no MotorCommands for " + format("%.0f", 1e-6 * static_cast<double>(now_ns - cmd_ns_)) +
-                        " ms (timeout " + format("%.0f", 1e-6 * static_cast<double>(config_.command_timeout_ns)) + " ms): zero and quick stop");
+    auto e = event(EventKind::CommandsStale);
+    e.value = units::ns_to_ms(now_ns - cmd_ns_);
+    e.value2 = units::ns_to_ms(config_.command_timeout_ns);
+    emit(e);
   }
   if (state_ != State::Running || bus_off_ || external_stop_ || stale_reported_ || (have_cmd_ && cmd_.quick_stop)) armed_ = false;
+}
 
-  // RPDOs: a new command at once (but not faster than min_tx_interval), else refreshed every period.
+// RPDOs: a new command at once (but not faster than min_tx_interval), else refreshed every period.
+void Gateway::send_rpdos(std::int64_t now_ns) {
   const double interval = static_cast<double>(config_.min_tx_interval_ns());
   tx_tokens_ = std::min(2.0, tx_tokens_ + static_cast<double>(now_ns - tokens_ns_) / interval);
   tokens_ns_ = now_ns;
@@ -481,8 +422,10 @@ std::int64_t Gateway::tick(std::int64_t now_ns) {
     tx_tokens_ -= 1.0;
     send_commands(now_ns, !cmd_fresh_);
   }
+}
 
-  // SYNC after the commands, so synchronous drives act on this cycle's.
+// SYNC after the commands, so synchronous drives act on this cycle's; our own heartbeat.
+void Gateway::send_bus_services(std::int64_t now_ns) {
   if (sync_.enabled() && sync_.due(now_ns)) {
     out_frames_.push_back(canopen::make_sync());
     last_sync_ns_ = now_ns;
@@ -491,46 +434,54 @@ std::int64_t Gateway::tick(std::int64_t now_ns) {
   if (heartbeat_.enabled() && heartbeat_.due(now_ns)) {
     out_frames_.push_back(canopen::make_heartbeat(config_.master_node, canopen::NmtState::Operational));
   }
-  send(out_frames_);
+}
 
-  // WheelState: with SYNC, once every drive's TPDOs for it are in (or at
-  // most most of a period after it); without, on its own period.
+// WheelState: with SYNC, once every drive's TPDOs for it are in (or at most
+// most of a period after it); without, on its own period.
+void Gateway::wheel_state_due(std::int64_t now_ns) {
   if (sync_.enabled()) {
-    if (wheel_state_due_) {
-      const bool complete = std::all_of(links_.begin(), links_.end(),
-                                        [&](const auto& l) { return !l->running() || l->synced_since(last_sync_ns_); });
-      if (complete || now_ns - last_sync_ns_ >= static_cast<std::int64_t>(kWheelStateWait * static_cast<double>(config_.sync_period_ns))) {
-        publish_wheel_state(now_ns);
-        wheel_state_due_ = false;
-      }
+    if (!wheel_state_due_) return;
+    const bool complete = std::all_of(links_.begin(), links_.end(),
+                                      [&](const auto& l) { return !l->running() || l->synced_since(last_sync_ns_); });
+    if (complete || now_ns - last_sync_ns_ >= static_cast<std::int64_t>(kWheelStateWait * static_cast<double>(config_.sync_period_ns))) {
+      publish_wheel_state();
+      wheel_state_due_ = false;
     }
   } else if (wheel_state_.due(now_ns)) {
-    publish_wheel_state(now_ns);
+    publish_wheel_state();
   }
+}
 
-  report_links();
-  if (now_ns >= next_report_ns_) {
-    next_report_ns_ = now_ns + kStatsEveryNs;
-    const auto s = bus_.stats();
-    std::uint64_t bad = 0, range = 0;
-    for (const auto& l : links_) {
-      bad += l->counters().bad_frames;
-      range += l->counters().out_of_range;
-    }
-    char buf[256];
-    std::snprintf(buf, sizeof buf,
-                  "%s: tx %llu, rx %llu, error frames %llu, deferred %llu (superseded %llu, dropped %llu), kernel drops %llu; "
-                  "bad frames %llu, out of range %llu, unknown %llu, commands refused %llu; %s",
-                  bus_.name().c_str(), static_cast<unsigned long long>(s.tx_frames), static_cast<unsigned long long>(s.rx_frames),
-                  static_cast<unsigned long long>(s.rx_error_frames), static_cast<unsigned long long>(s.tx_deferred),
-                  static_cast<unsigned long long>(s.tx_superseded), static_cast<unsigned long long>(s.tx_dropped),
-                  static_cast<unsigned long long>(s.rx_dropped), static_cast<unsigned long long>(bad),
-                  static_cast<unsigned long long>(range), static_cast<unsigned long long>(frames_unknown_),
-                  static_cast<unsigned long long>(commands_refused_), std::string(to_string(state_)).c_str());
-    out_.diagnostic(DiagnosticLevel::Info, "can.stats", 0, buf);
+// The drives' problems (each at most once a second) and the statistics.
+void Gateway::report(std::int64_t now_ns) {
+  for (std::size_t i = 0; i < links_.size(); ++i) {
+    links_[i]->drain_reports([&](const canopen::LinkReport& r) {
+      auto& next = next_link_report_ns_[i][static_cast<std::size_t>(r.kind)];
+      if (now_ns < next) return;  // the count in the next one says how many
+      next = now_ns + kEventRepeatNs;
+      auto e = event(EventKind::LinkProblem);
+      e.link = static_cast<std::int8_t>(i);
+      e.report = r;
+      emit(e);
+    });
   }
+  if (now_ns < next_report_ns_) return;
+  next_report_ns_ = now_ns + kStatsEveryNs;
+  auto e = event(EventKind::Stats);
+  e.stats = bus_.stats();
+  for (const auto& l : links_) {
+    e.bad_frames += l->counters().bad_frames;
+    e.out_of_range += l->counters().out_of_range;
+  }
+  e.count = frames_unknown_;
+  e.commands_refused = commands_refused_;
+  e.state = state_;
+  emit(e);
+}
 
-  // Next: the earliest of the RPDO deadline, SYNC, heartbeat, WheelState, supervision.
+// The earliest of the RPDO deadline, SYNC, heartbeat, WheelState, supervision.
+std::int64_t Gateway::next_deadline(std::int64_t now_ns) const {
+  const double interval = static_cast<double>(config_.min_tx_interval_ns());
   std::int64_t next = now_ns + kPollNs;
   const std::int64_t token_at = now_ns + static_cast<std::int64_t>(std::max(0.0, 1.0 - tx_tokens_) * interval);
   next = std::min(next, cmd_fresh_ ? token_at : std::max(refresh_due_ns_, token_at));
@@ -538,6 +489,19 @@ std::int64_t Gateway::tick(std::int64_t now_ns) {
   if (heartbeat_.enabled()) next = std::min(next, heartbeat_.next_ns());
   if (!sync_.enabled()) next = std::min(next, wheel_state_.next_ns());
   return std::max(next, now_ns);
+}
+
+std::int64_t Gateway::tick(std::int64_t now_ns) {
+  out_frames_.clear();
+  for (auto& l : links_) l->poll(now_ns, out_frames_);
+  advance_state();
+  supervise_commands(now_ns);
+  send_rpdos(now_ns);
+  send_bus_services(now_ns);
+  send(out_frames_, now_ns);
+  wheel_state_due(now_ns);
+  report(now_ns);
+  return next_deadline(now_ns);
 }
 
 }  // namespace chassis::can_gateway

@@ -1,9 +1,15 @@
 // can_gateway's core: MotorCommands to the drives' frames, their frames to
 // WheelState, and the safety policy around it — start-up of every drive,
 // stale commands, e-stop, drive faults, lost heartbeats, bus-off, recovery
-// only on an explicit reset. No DDS and no threads here: main.cpp feeds it
-// inputs and time on one thread and hands its outputs to DDS, tests drive it
-// on simulated time over the in-process bus.
+// only on an explicit reset. No DDS and no threads here: the I/O thread
+// (io_loop.hpp) feeds it inputs and time, and its outputs are fixed-size
+// events (events.hpp) that a normal thread turns into text and DDS samples;
+// tests drive it on simulated time over the in-process bus.
+//
+// Once running, nothing here allocates, locks or formats (a counting
+// allocator proves the first, tests/unit/can_gateway_rt_test.cpp). What
+// still makes text on this thread: a drive's failure, once, as the gateway
+// latches Faulted (canopen::DriveLink::failure()).
 #pragma once
 
 #include <cstdint>
@@ -16,75 +22,23 @@
 
 #include "chassis/can/bus.hpp"
 #include "chassis/can/error_frame.hpp"
-#include "chassis/canopen/bus_load.hpp"
 #include "chassis/canopen/drive_link.hpp"
-#include "chassis/canopen/profile.hpp"
-#include "chassis/config/config.hpp"
 #include "chassis/msg/types.hpp"
+#include "config.hpp"
+#include "events.hpp"
 
 namespace chassis::can_gateway {
 
-struct GatewayConfig {
-  std::string bus = "socketcan:can0";
-  double bitrate_bps = 500'000;      // as set on the interface; for the load estimate
-  double max_bus_load = 0.70;        // refuse configurations above this
-  double rate_hz = 100;              // RPDO refresh and WheelState rate
-  std::int64_t sync_period_ns = 10'000'000;  // 0: no SYNC
-  std::int64_t command_timeout_ns = 100'000'000;
-  double rearm_speed_radps = 0.05;   // after a stop, a command this small (or smaller) re-arms
-  // Our own heartbeat (CiA 301 NMT master heartbeat): node id and period; 0 = none.
-  canopen::NodeId master_node = 0;
-  std::int64_t master_heartbeat_ns = 0;
-  std::vector<canopen::DriveConfig> drives;
-  int priority = 0;                  // SCHED_FIFO priority of the I/O thread; 0 = normal scheduling
-  // Every supervision timeout of the profiles (heartbeat, SDO, boot,
-  // enable, TPDO staleness, the drives' own watchdog) times this: margin
-  // for simulated drives on an emulated machine; 1 on a vehicle.
-  double timeout_scale = 1.0;
-
-  // The RPDOs' rate limit: a new command is sent at once while a token
-  // bucket (one token per min_tx_interval, at most two saved) allows, so a
-  // faster upstream cannot overload the bus and the average never exceeds
-  // 1 / min_tx_interval; without new commands the last is repeated every
-  // 1 / rate_hz.
-  [[nodiscard]] std::int64_t min_tx_interval_ns() const {
-    return static_cast<std::int64_t>(0.9e9 / rate_hz);
-  }
-};
-
-// Reads the configuration (paths relative to the file through `resolve`),
-// checks the bus load and throws config::Error at `rate_hz` when it exceeds
-// max_bus_load_pct, saying by how much.
-GatewayConfig load_config(const config::Node& root,
-                          const std::function<std::filesystem::path(const std::string&)>& resolve);
-
-// Every frame this configuration puts on the bus, and how often.
-std::vector<canopen::FrameStream> frame_streams(const GatewayConfig& c);
-canopen::BusLoad bus_load(const GatewayConfig& c);
-
-// What the gateway produces.
-class Outputs {
- public:
-  virtual ~Outputs() = default;
-  virtual void wheel_state(msg::WheelState& s) = 0;
-  virtual void diagnostic(msg::DiagnosticLevel level, const std::string& key, std::uint32_t code,
-                          const std::string& message) = 0;
-  // Engage (with the reason) or release this gateway's own e-stop.
-  virtual void estop(bool engage, const std::string& reason) = 0;
-  // Start-up finished: every drive operational and enabled.
-  virtual void started() {}
-};
-
-enum class State : std::uint8_t {
-  Starting,  // bringing the drives up (start-up, or recovery after a reset)
-  Running,
-  Faulted,   // latched: every drive stopped, e-stop engaged, waiting for a reset
-};
-std::string_view to_string(State s);
-
 class Gateway {
  public:
+  // Events to `sink`, on the calling thread (the I/O thread).
+  Gateway(GatewayConfig config, can::Bus& bus, EventSink& sink);
+  // Events narrated at once into `out`, on the same thread: for tests and
+  // tools that need no real-time thread.
   Gateway(GatewayConfig config, can::Bus& bus, Outputs& out);
+  ~Gateway();
+  Gateway(const Gateway&) = delete;
+  Gateway& operator=(const Gateway&) = delete;
 
   // Installs the kernel filters and starts every drive.
   void start(std::int64_t now_ns);
@@ -94,7 +48,7 @@ class Gateway {
   // refused with a diagnostic (the last valid one stays until it is stale).
   void command(const msg::MotorCommands& c, std::int64_t received_ns);
   // Another process's e-stop (our own never counts here).
-  void external_stop(bool engaged, const std::string& reason);
+  void external_stop(bool engaged, std::string_view reason);
   // The operator's explicit reset: the only way out of Faulted.
   void reset(std::int64_t now_ns);
   void on_frames(std::span<const can::Frame> frames, std::int64_t now_ns);
@@ -116,18 +70,34 @@ class Gateway {
   [[nodiscard]] std::string holding_reason() const;
 
  private:
-  void fault(const std::string& key, const std::string& reason, msg::DiagnosticLevel level);
-  void send(const std::vector<can::Frame>& frames);
+  class DirectSink;
+
+  void make_links();
+  void emit(const Event& e) { sink_->event(e); }
+  // At most once a second per kind: frame-driven events a babbling node could
+  // otherwise repeat at the bus's rate. The count says how many there were.
+  bool due(EventKind k, std::int64_t now_ns);
+  void fault(Event e, std::string reason);
+  void send(const std::vector<can::Frame>& frames, std::int64_t now_ns);
   void send_commands(std::int64_t now_ns, bool refresh);
-  void publish_wheel_state(std::int64_t now_ns);
-  void report_links();
+  void publish_wheel_state();
   void on_error_frame(const can::Frame& f, std::int64_t now_ns);
+
+  // tick()'s jobs, in order.
+  void advance_state();
+  void supervise_commands(std::int64_t now_ns);
+  void send_rpdos(std::int64_t now_ns);
+  void send_bus_services(std::int64_t now_ns);
+  void wheel_state_due(std::int64_t now_ns);
+  void report(std::int64_t now_ns);
+  [[nodiscard]] std::int64_t next_deadline(std::int64_t now_ns) const;
   [[nodiscard]] canopen::DriveCommand drive_command(const canopen::DriveLink& link) const;
   [[nodiscard]] bool command_stale(std::int64_t now_ns) const;
 
   GatewayConfig config_;
   can::Bus& bus_;
-  Outputs& out_;
+  std::unique_ptr<DirectSink> direct_;  // the Outputs& constructor's
+  EventSink* sink_;
   std::vector<std::unique_ptr<canopen::DriveLink>> links_;
   std::array<int, 0x800> link_of_cob_{};  // standard COB-ID -> index into links_, -1 none
 
@@ -144,7 +114,7 @@ class Gateway {
   bool armed_ = false;           // the restart interlock: a zero command was seen since the last stop
   bool stale_reported_ = false;
   bool external_stop_ = false;
-  std::string external_reason_;
+  FixedText<200> external_reason_;
   std::int64_t last_tx_ns_ = 0;
   std::int64_t refresh_due_ns_ = 0;  // next repetition without a new command, on a grid
   double tx_tokens_ = 2.0;            // the rate limit's bucket
@@ -164,6 +134,9 @@ class Gateway {
   std::uint64_t tx_failed_ = 0;
   std::vector<can::Frame> out_frames_;
   std::int64_t next_report_ns_ = 0;
+  std::array<std::int64_t, 32> next_event_ns_{};  // per EventKind: due()
+  // Per drive and report kind: when its next report may go (at most one a second).
+  std::vector<std::array<std::int64_t, canopen::kReportKinds>> next_link_report_ns_;
 };
 
 }  // namespace chassis::can_gateway

@@ -3,11 +3,16 @@
 // threads deliver them (DDS listeners), wakes on each, and otherwise sleeps
 // on the bus until the core's next deadline. main.cpp wires DDS to it; the
 // benchmark wires its own sources.
+//
+// The hand-over is wait-free on this thread's side (triple buffers and
+// atomics); the DDS side serialises its writers with a mutex of its own,
+// which this thread never takes.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <mutex>
-#include <string>
+#include <string_view>
 
 #include "chassis/can/bus.hpp"
 #include "chassis/msg/types.hpp"
@@ -24,26 +29,33 @@ class IoLoop {
   // A sample and its arrival time (CLOCK_MONOTONIC): newest wins.
   void post_command(const msg::MotorCommands& c, std::int64_t received_ns);
   void post_reset();
-  void post_external_stop(bool engaged, const std::string& reason);
+  void post_external_stop(bool engaged, std::string_view reason);
 
   // Runs until `stop` is true (checked at least every 2 ms), then quick-stops
   // every drive. Call gateway.start() first (on this thread, or before).
   void run(const std::atomic<bool>& stop);
+  // One pass of run(): what was posted, what is due, what the bus has (waiting
+  // for it at most until the next deadline, and at most 2 ms).
+  void cycle();
 
  private:
   struct Received {
     msg::MotorCommands command{};
     std::int64_t received_ns = 0;
   };
+  struct Stop {
+    bool engaged = false;
+    FixedText<200> reason;
+  };
 
   Gateway& gateway_;
   can::Bus& bus_;
   rt::TripleBuffer<Received> commands_;
-  std::mutex command_writer_;  // TripleBuffer has one writer; DDS may call from several threads
+  rt::TripleBuffer<Stop> stops_;
+  std::mutex writers_;  // each TripleBuffer has one writer; DDS may call from several threads
   std::atomic<bool> reset_{false};
-  std::atomic<bool> external_stop_{false};
-  std::mutex reason_mutex_;
-  std::string external_reason_;
+  std::array<can::Frame, 64> frames_{};
+  std::int64_t next_ns_ = 0;
 };
 
 }  // namespace chassis::can_gateway

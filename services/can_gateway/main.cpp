@@ -1,7 +1,9 @@
 // can_gateway: MotorCommands -> the drives on CAN, the drives -> WheelState.
 // See README.md. One I/O thread owns the bus and the gateway core; the DDS
 // listener threads only hand it the newest command, the reset request and
-// the e-stop state, and wake it.
+// the e-stop state, and wake it. What the core produces goes through a
+// lock-free hand-off (handoff.hpp) to a publisher thread at normal priority,
+// which makes the diagnostics' text and every DDS write.
 #include <atomic>
 #include <chrono>
 #include <map>
@@ -15,6 +17,7 @@
 #include "chassis/service/service.hpp"
 #include "chassis/service/topics.hpp"
 #include "gateway.hpp"
+#include "handoff.hpp"
 #include "io_loop.hpp"
 
 namespace cs = chassis;
@@ -64,7 +67,9 @@ int main(int argc, char** argv) {
     }
 
     DdsOutputs outputs(s);
-    cs::can_gateway::Gateway gateway(config, *bus, outputs);
+    cs::can_gateway::Handoff handoff;
+    cs::can_gateway::Gateway gateway(config, *bus, handoff);
+    cs::can_gateway::Narrator narrator(config, gateway.links(), bus->name());
     cs::can_gateway::IoLoop loop(gateway, *bus);
 
     auto& p = s.participant();
@@ -85,14 +90,15 @@ int main(int argc, char** argv) {
         p, [&](bool engaged, const std::string& why) { loop.post_external_stop(engaged, why); }, s.name());
 
     std::atomic<bool> stop{false};
+    cs::can_gateway::Publisher publisher(handoff, narrator, outputs);  // before the I/O thread's priority
     std::thread watcher([&] {
       while (!s.wait_for_stop(std::chrono::milliseconds(100))) {
       }
       stop = true;
       bus->wake();
     });
-    // This thread is the I/O thread. The DDS threads and the watcher were
-    // created before this and keep their normal priority.
+    // This thread is the I/O thread. The DDS threads, the publisher and the
+    // watcher were created before this and keep their normal priority.
     if (std::string why; !cs::rt::set_thread_fifo(config.priority, &why)) cs::log::warn("I/O thread: %s", why.c_str());
     gateway.start(cs::clock::monotonic_ns());
     loop.run(stop);

@@ -2,11 +2,12 @@
 // the bus — DDS delivery, the gateway's I/O thread, encoding, the bus.
 //
 //   can_latency in-process [--vendor cyclonedds|fastdds] [--samples N] [--rate HZ]
-//       The real Gateway core and I/O loop (services/can_gateway) in this
-//       process, behind a DDS reader in a participant of its own, four
-//       simulated CiA 402 drives on the in-process bus, and a bus listener
-//       whose frames carry the bus's delivery time. DDS crosses loopback UDP
-//       between the two participants, as between two processes.
+//       The real Gateway core, I/O loop and hand-off to the publisher thread
+//       (services/can_gateway) in this process, behind a DDS reader in a
+//       participant of its own, four simulated CiA 402 drives on the
+//       in-process bus, and a bus listener whose frames carry the bus's
+//       delivery time. DDS crosses loopback UDP between the two
+//       participants, as between two processes.
 //
 //   can_latency socketcan IFACE [--vendor V] [--samples N] [--rate HZ]
 //       Against a running can_gateway process (and its drives) on IFACE, in
@@ -39,6 +40,7 @@
 #include "chassis/dds/dds.hpp"
 #include "chassis/service/topics.hpp"
 #include "gateway.hpp"
+#include "handoff.hpp"
 #include "io_loop.hpp"
 
 #ifndef CHASSIS_SOURCE_DIR
@@ -155,8 +157,13 @@ int in_process(const std::string& vendor, int samples, double rate) {
   }
   drives.start();
 
+  // As in the service: the core's events and WheelState through the
+  // lock-free hand-off to a publisher thread (services/can_gateway/main.cpp).
   Outputs out;
-  cs::can_gateway::Gateway gateway(cfg, *gw_bus, out);
+  cs::can_gateway::Handoff handoff;
+  cs::can_gateway::Gateway gateway(cfg, *gw_bus, handoff);
+  cs::can_gateway::Narrator narrator(cfg, gateway.links(), gw_bus->name());
+  cs::can_gateway::Publisher publisher(handoff, narrator, out);
   cs::can_gateway::IoLoop loop(gateway, *gw_bus);
   cs::dds::Participant gw_participant(options("can_gateway@bench", vendor));
   auto reader = cs::topics::reader(gw_participant, cs::topics::motor_commands,

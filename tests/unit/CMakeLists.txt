@@ -10,6 +10,8 @@ chassis_test(cia402_test SOURCES cia402_test.cpp LIBS chassis::canopen)
 chassis_test(drive_profile_test SOURCES drive_profile_test.cpp LIBS chassis::canopen chassis::test_support)
 chassis_test(drive_link_test SOURCES drive_link_test.cpp LIBS chassis::canopen chassis::test_support)
 chassis_test(can_gateway_test SOURCES can_gateway_test.cpp LIBS chassis_can_gateway chassis::test_support)
+chassis_test(can_gateway_rt_test SOURCES can_gateway_rt_test.cpp
+             LIBS chassis_can_gateway chassis::test_support chassis::counting_allocator RUN_SERIAL)
 chassis_test(drive_test SOURCES drive_test.cpp LIBS chassis::plant)
 chassis_test(mcap_test SOURCES mcap_test.cpp LIBS chassis::mcap chassis::core chassis::test_support)
 chassis_test(logger_common_test SOURCES logger_common_test.cpp LIBS chassis_logger)

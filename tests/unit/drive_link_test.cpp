@@ -96,7 +96,7 @@ struct Harness {
   std::map<std::string, std::pair<std::uint64_t, std::string>> reports() {
     std::map<std::string, std::pair<std::uint64_t, std::string>> r;
     for (auto& l : links) {
-      l->drain_reports([&](const std::string& k, std::uint64_t n, const std::string& m) { r[k] = {n, m}; });
+      l->drain_reports([&](const LinkReport& rep) { r[l->report_key(rep)] = {rep.count, l->describe(rep)}; });
     }
     return r;
   }

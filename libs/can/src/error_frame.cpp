@@ -16,10 +16,10 @@ std::string_view to_string(BusState s) {
   return "?";
 }
 
-ErrorFrameInfo decode_error_frame(const Frame& f) {
+ErrorFrameInfo decode_error_frame(const Frame& f, bool describe) {
   ErrorFrameInfo e;
   if (!f.error) {
-    e.description = "not an error frame";
+    if (describe) e.description = "not an error frame";
     return e;
   }
   const std::uint32_t cls = f.id;
@@ -28,7 +28,8 @@ ErrorFrameInfo decode_error_frame(const Frame& f) {
   std::array<std::uint8_t, 8> d{};
   for (std::size_t i = 0; i < f.payload().size(); ++i) d[i] = f.payload()[i];
 
-  auto add = [&](const std::string& what) {
+  auto add = [&](std::string_view what) {
+    if (!describe) return;
     if (!e.description.empty()) e.description += "; ";
     e.description += what;
   };
@@ -52,33 +53,35 @@ ErrorFrameInfo decode_error_frame(const Frame& f) {
   }
   if ((cls & CAN_ERR_CRTL) != 0) {
     const std::uint8_t c = d[1];
-    std::string what = "controller:";
+    std::string what;
+    auto part = [&](const char* s) {
+      if (describe) what += s;
+    };
     if ((c & (CAN_ERR_CRTL_RX_OVERFLOW | CAN_ERR_CRTL_TX_OVERFLOW)) != 0) {
       e.controller_overflow = true;
-      if ((c & CAN_ERR_CRTL_RX_OVERFLOW) != 0) what += " rx buffer overflow";
-      if ((c & CAN_ERR_CRTL_TX_OVERFLOW) != 0) what += " tx buffer overflow";
+      if ((c & CAN_ERR_CRTL_RX_OVERFLOW) != 0) part(" rx buffer overflow");
+      if ((c & CAN_ERR_CRTL_TX_OVERFLOW) != 0) part(" tx buffer overflow");
     }
     // Passive outranks warning; bus-off (above) outranks both.
     if ((c & (CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_TX_PASSIVE)) != 0) {
       if (!e.state) e.state = BusState::ErrorPassive;
-      what += (c & CAN_ERR_CRTL_TX_PASSIVE) != 0 ? " tx error passive" : " rx error passive";
+      part((c & CAN_ERR_CRTL_TX_PASSIVE) != 0 ? " tx error passive" : " rx error passive");
     } else if ((c & (CAN_ERR_CRTL_RX_WARNING | CAN_ERR_CRTL_TX_WARNING)) != 0) {
       if (!e.state) e.state = BusState::ErrorWarning;
-      what += (c & CAN_ERR_CRTL_TX_WARNING) != 0 ? " tx error warning" : " rx error warning";
+      part((c & CAN_ERR_CRTL_TX_WARNING) != 0 ? " tx error warning" : " rx error warning");
     }
     if ((c & CAN_ERR_CRTL_ACTIVE) != 0) {
       if (!e.state) e.state = BusState::ErrorActive;
-      what += " back to error active";
+      part(" back to error active");
     }
-    if (what == "controller:") what += " unspecified problem";
-    add(what);
+    if (describe) add("controller:" + (what.empty() ? std::string(" unspecified problem") : what));
   }
-  if (e.protocol_violation) {
+  if (e.protocol_violation && describe) {
     char buf[64];
     std::snprintf(buf, sizeof buf, "protocol violation (type 0x%02X at 0x%02X)", d[2], d[3]);
     add(buf);
   }
-  if (e.transceiver) {
+  if (e.transceiver && describe) {
     char buf[48];
     std::snprintf(buf, sizeof buf, "transceiver fault 0x%02X", d[4]);
     add(buf);
@@ -90,11 +93,13 @@ ErrorFrameInfo decode_error_frame(const Frame& f) {
   if ((cls & CAN_ERR_CNT) != 0 || (cls & CAN_ERR_CRTL) != 0) {
     e.tx_error_count = d[6];
     e.rx_error_count = d[7];
-    char buf[40];
-    std::snprintf(buf, sizeof buf, " (tx %u, rx %u)", d[6], d[7]);
-    e.description += buf;
+    if (describe) {
+      char buf[40];
+      std::snprintf(buf, sizeof buf, " (tx %u, rx %u)", d[6], d[7]);
+      e.description += buf;
+    }
   }
-  if (e.description.empty()) e.description = "error frame without a known class";
+  if (describe && e.description.empty()) e.description = "error frame without a known class";
   return e;
 }
 

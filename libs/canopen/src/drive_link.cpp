@@ -23,6 +23,24 @@ constexpr std::int64_t kMaxIntegrationGapNs = 200'000'000;
 
 }  // namespace
 
+std::string_view to_string(ReportKind k) {
+  switch (k) {
+    case ReportKind::TpdoStale: return "tpdo.stale";
+    case ReportKind::FrameExtended: return "frame.extended";
+    case ReportKind::HeartbeatMalformed: return "heartbeat.malformed";
+    case ReportKind::EmcyMalformed: return "emcy.malformed";
+    case ReportKind::Emcy: return "emcy";
+    case ReportKind::SdoUnexpected: return "sdo.unexpected";
+    case ReportKind::FrameUnexpected: return "frame.unexpected";
+    case ReportKind::TpdoRemote: return "tpdo.remote";
+    case ReportKind::TpdoDlc: return "tpdo.dlc";
+    case ReportKind::TpdoEarly: return "tpdo.early";
+    case ReportKind::TpdoRange: return "tpdo.range";
+    case ReportKind::CommandClamped: return "command.clamped";
+  }
+  return "?";
+}
+
 std::string_view to_string(LinkPhase p) {
   switch (p) {
     case LinkPhase::Idle: return "idle";
@@ -101,11 +119,14 @@ void DriveLink::fail(FailureKind kind, std::string why) {
   update_flags();
 }
 
-void DriveLink::report(const std::string& what, const std::string& message) {
-  auto& r = reports_[key_prefix_ + what];
-  ++r.count;
-  r.message = label_ + ": " + message;
-  r.fresh = true;
+LinkReport& DriveLink::report(ReportKind kind) {
+  auto& slot = reports_[static_cast<std::size_t>(kind)];
+  const std::uint64_t count = slot.latest.count + 1;
+  slot.latest = LinkReport{};
+  slot.latest.kind = kind;
+  slot.latest.count = count;
+  slot.fresh = true;
+  return slot.latest;
 }
 
 void DriveLink::start(std::int64_t now_ns) {
@@ -286,10 +307,12 @@ void DriveLink::poll(std::int64_t now_ns, std::vector<can::Frame>& out) {
     if (t.last_ns == 0 || now_ns - t.last_ns > t.timeout_ns) stale = true;
   }
   if (stale && !telemetry_.stale && phase_ == LinkPhase::Running) {
-    for (const auto& t : tpdos_) {
+    for (std::size_t i = 0; i < tpdos_.size(); ++i) {
+      const auto& t = tpdos_[i];
       if (t.last_ns == 0 || now_ns - t.last_ns > t.timeout_ns) {
-        report("tpdo.stale", "no TPDO '" + t.layout->name + "' (" + hex(t.cob_id, 3) + ") for " +
-                                 ms(now_ns - t.last_ns) + " (timeout " + ms(t.timeout_ns) + ")");
+        auto& r = report(ReportKind::TpdoStale);
+        r.pdo = static_cast<std::int16_t>(i);
+        r.age_ns = now_ns - t.last_ns;
         break;
       }
     }
@@ -303,33 +326,33 @@ void DriveLink::on_frame(const can::Frame& f, std::int64_t now_ns) {
   if (f.error) return;
   if (f.extended) {
     ++counters_.unexpected;
-    report("frame.extended", "extended frame " + can::to_string(f) + " (this profile uses 11-bit COB-IDs only)");
+    report(ReportKind::FrameExtended).frame = f;
     return;
   }
   if (f.id == cob::kHeartbeat + config_.node) {
-    const auto h = parse_heartbeat(f);
+    const auto h = heartbeat_of(f);
     if (!h) {
       ++counters_.bad_frames;
-      report("heartbeat.malformed", h.error + ": " + can::to_string(f));
+      report(ReportKind::HeartbeatMalformed).frame = f;
       return;
     }
     on_heartbeat(*h, now_ns);
     return;
   }
   if (f.id == cob::kEmcy + config_.node) {
-    const auto e = parse_emcy(f);
+    const auto e = emcy_of(f);
     if (!e) {
       ++counters_.bad_frames;
-      report("emcy.malformed", e.error + ": " + can::to_string(f));
+      report(ReportKind::EmcyMalformed).frame = f;
       return;
     }
-    on_emcy(*e);
+    on_emcy(*e, f);
     return;
   }
   if (f.id == sdo_.response_cob_id()) {
     if (phase_ != LinkPhase::Configuring || !sdo_.busy()) {
       ++counters_.unexpected;
-      report("sdo.unexpected", "SDO response outside a transfer: " + can::to_string(f));
+      report(ReportKind::SdoUnexpected).frame = f;
       return;
     }
     if (auto next = sdo_.on_frame(f, now_ns)) pending_.push_back(*next);
@@ -354,15 +377,14 @@ void DriveLink::on_frame(const can::Frame& f, std::int64_t now_ns) {
     }
     return;
   }
-  for (auto& t : tpdos_) {
-    if (t.cob_id == f.id) {
-      on_tpdo(t, f);
+  for (std::size_t i = 0; i < tpdos_.size(); ++i) {
+    if (tpdos_[i].cob_id == f.id) {
+      on_tpdo(i, f);
       return;
     }
   }
   ++counters_.unexpected;
-  report("frame.unexpected", "frame on COB-ID " + hex(f.id, 3) + " that profile '" + profile_.name +
-                                 "' does not describe: " + can::to_string(f));
+  report(ReportKind::FrameUnexpected).frame = f;
 }
 
 void DriveLink::on_heartbeat(const Heartbeat& h, std::int64_t now_ns) {
@@ -393,64 +415,56 @@ void DriveLink::on_heartbeat(const Heartbeat& h, std::int64_t now_ns) {
   }
 }
 
-void DriveLink::on_emcy(const Emergency& e) {
+void DriveLink::on_emcy(const Emergency& e, const can::Frame& f) {
   ++counters_.emcy;
   last_emcy_ = e;
-  std::uint16_t code = e.error_code;
-  if (profile_.fault_code.kind == FaultCodeSource::Kind::EmcyVendor) {
-    PdoField f;
-    f.name = "fault";
-    f.signal = Signal::FaultCode;
-    f.type = profile_.fault_code.type;
-    f.offset = profile_.fault_code.offset;
-    code = e.error_code == 0 ? 0 : static_cast<std::uint16_t>(read_field(f, e.vendor, profile_.byte_order).raw);
-  }
-  std::string what = "EMCY " + describe_emcy_code(e.error_code) + ", error register " + hex(e.error_register, 2) +
-                     " (" + describe_error_register(e.error_register) + ")";
-  if (profile_.fault_code.kind == FaultCodeSource::Kind::EmcyVendor && e.error_code != 0) {
-    const auto name = profile_.fault_name(code);
-    what += ", fault code " + std::to_string(code) + (name.empty() ? "" : " " + name);
-  }
-  report("emcy", what);
+  const std::uint16_t code = vendor_fault_code(e);
+  report(ReportKind::Emcy).frame = f;
   if (profile_.fault_code.kind != FaultCodeSource::Kind::Pdo) telemetry_.fault_code = code;
   // A VCL drive says "fault" only this way; a CiA 402 drive's statusword is the authority.
   if (profile_.kind == DriveKind::Vcl && code != 0 && (phase_ == LinkPhase::Running || phase_ == LinkPhase::Enabling)) {
-    if (!allow_fault_reset_) fail(FailureKind::DriveFault, "reports a fault: " + what);
+    if (!allow_fault_reset_) fail(FailureKind::DriveFault, "reports a fault: " + emcy_text(e));
   }
   update_flags();
 }
 
-void DriveLink::on_tpdo(TpdoState& t, const can::Frame& f) {
+void DriveLink::on_tpdo(std::size_t index, const can::Frame& f) {
+  TpdoState& t = tpdos_[index];
   const PdoLayout& p = *t.layout;
+  auto bad = [&](ReportKind kind) {
+    auto& r = report(kind);
+    r.frame = f;
+    r.pdo = static_cast<std::int16_t>(index);
+    return &r;
+  };
   if (f.remote) {
     ++counters_.bad_frames;
-    report("tpdo.remote", "remote request on TPDO '" + p.name + "' " + hex(t.cob_id, 3) + " (PDOs are not requested here)");
+    bad(ReportKind::TpdoRemote);
     return;
   }
   if (f.dlc != p.dlc) {
     ++counters_.bad_frames;
-    report("tpdo.dlc", "TPDO '" + p.name + "' " + hex(t.cob_id, 3) + " with " + std::to_string(f.dlc) +
-                           " data bytes, the profile says " + std::to_string(p.dlc) + ": " + can::to_string(f));
+    bad(ReportKind::TpdoDlc);
     return;
   }
   if (!pdos_live_) {
     ++counters_.unexpected;
-    report("tpdo.early", "TPDO '" + p.name + "' before NMT start: ignored");
+    bad(ReportKind::TpdoEarly);
     return;
   }
   ++counters_.tpdos;
   const std::int64_t stamp = f.stamp_ns != 0 ? f.stamp_ns : now_ns_;
   const double cpr = config_.encoder_counts_per_rev;
   bool has_position = false;
-  for (const auto& field : p.fields) {
+  for (std::size_t fi = 0; fi < p.fields.size(); ++fi) {
+    const auto& field = p.fields[fi];
     const FieldValue v = read_field(field, f.payload(), profile_.byte_order);
     if (!v.in_range) {
       ++counters_.out_of_range;
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "TPDO '%s' field '%s' = %g %s (raw %lld) outside [%g, %g]: value ignored",
-                    p.name.c_str(), field.name.c_str(), v.value, std::string(to_string(field.unit)).c_str(),
-                    static_cast<long long>(v.raw), field.min.value_or(-INFINITY), field.max.value_or(INFINITY));
-      report("tpdo.range", buf);
+      auto* r = bad(ReportKind::TpdoRange);
+      r->field = static_cast<std::int16_t>(fi);
+      r->value = v.value;
+      r->raw = v.raw;
       continue;
     }
     switch (field.signal) {
@@ -507,6 +521,81 @@ void DriveLink::on_tpdo(TpdoState& t, const can::Frame& f) {
   update_flags();
 }
 
+// The drive's own fault code: in the EMCY's manufacturer field where the
+// profile says so, else the EMCY error code itself.
+std::uint16_t DriveLink::vendor_fault_code(const Emergency& e) const {
+  if (profile_.fault_code.kind != FaultCodeSource::Kind::EmcyVendor) return e.error_code;
+  if (e.error_code == 0) return 0;
+  PdoField field;
+  field.name = "fault";
+  field.signal = Signal::FaultCode;
+  field.type = profile_.fault_code.type;
+  field.offset = profile_.fault_code.offset;
+  return static_cast<std::uint16_t>(read_field(field, e.vendor, profile_.byte_order).raw);
+}
+
+std::string DriveLink::emcy_text(const Emergency& e) const {
+  std::string what = "EMCY " + describe_emcy_code(e.error_code) + ", error register " + hex(e.error_register, 2) +
+                     " (" + describe_error_register(e.error_register) + ")";
+  const std::uint16_t code = vendor_fault_code(e);
+  if (profile_.fault_code.kind == FaultCodeSource::Kind::EmcyVendor && e.error_code != 0) {
+    const auto name = profile_.fault_name(code);
+    what += ", fault code " + std::to_string(code) + (name.empty() ? "" : " " + name);
+  }
+  return what;
+}
+
+std::string DriveLink::report_key(const LinkReport& r) const { return key_prefix_ + std::string(to_string(r.kind)); }
+
+std::string DriveLink::describe(const LinkReport& r) const {
+  const auto tpdo = [&]() -> const TpdoState& { return tpdos_.at(static_cast<std::size_t>(r.pdo)); };
+  const auto frame = [&] { return can::to_string(r.frame); };
+  std::string m;
+  switch (r.kind) {
+    case ReportKind::TpdoStale:
+      m = "no TPDO '" + tpdo().layout->name + "' (" + hex(tpdo().cob_id, 3) + ") for " + ms(r.age_ns) + " (timeout " +
+          ms(tpdo().timeout_ns) + ")";
+      break;
+    case ReportKind::FrameExtended: m = "extended frame " + frame() + " (this profile uses 11-bit COB-IDs only)"; break;
+    case ReportKind::HeartbeatMalformed: m = parse_heartbeat(r.frame).error + ": " + frame(); break;
+    case ReportKind::EmcyMalformed: m = parse_emcy(r.frame).error + ": " + frame(); break;
+    case ReportKind::Emcy: {
+      const auto e = emcy_of(r.frame);
+      m = e ? emcy_text(*e) : "EMCY " + frame();
+      break;
+    }
+    case ReportKind::SdoUnexpected: m = "SDO response outside a transfer: " + frame(); break;
+    case ReportKind::FrameUnexpected:
+      m = "frame on COB-ID " + hex(r.frame.id, 3) + " that profile '" + profile_.name + "' does not describe: " + frame();
+      break;
+    case ReportKind::TpdoRemote:
+      m = "remote request on TPDO '" + tpdo().layout->name + "' " + hex(tpdo().cob_id, 3) + " (PDOs are not requested here)";
+      break;
+    case ReportKind::TpdoDlc:
+      m = "TPDO '" + tpdo().layout->name + "' " + hex(tpdo().cob_id, 3) + " with " + std::to_string(r.frame.dlc) +
+          " data bytes, the profile says " + std::to_string(tpdo().layout->dlc) + ": " + frame();
+      break;
+    case ReportKind::TpdoEarly: m = "TPDO '" + tpdo().layout->name + "' before NMT start: ignored"; break;
+    case ReportKind::TpdoRange: {
+      const auto& field = tpdo().layout->fields.at(static_cast<std::size_t>(r.field));
+      char buf[192];
+      std::snprintf(buf, sizeof buf, "TPDO '%s' field '%s' = %g %s (raw %lld) outside [%g, %g]: value ignored",
+                    tpdo().layout->name.c_str(), field.name.c_str(), r.value, std::string(to_string(field.unit)).c_str(),
+                    static_cast<long long>(r.raw), field.min.value_or(-INFINITY), field.max.value_or(INFINITY));
+      m = buf;
+      break;
+    }
+    case ReportKind::CommandClamped: {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "command %.1f rpm (motor) beyond the RPDO '%s' range: clamped", r.value,
+                    profile_.rpdos.at(static_cast<std::size_t>(r.pdo)).name.c_str());
+      m = buf;
+      break;
+    }
+  }
+  return label_ + ": " + m;
+}
+
 std::string DriveLink::fault_text() const {
   if (!last_emcy_ || last_emcy_->error_code == 0) return {};
   std::string s = "; last EMCY " + describe_emcy_code(last_emcy_->error_code);
@@ -555,7 +644,8 @@ void DriveLink::command(const DriveCommand& c, std::int64_t now_ns, std::vector<
     motor = *throttle * *profile_.full_scale_rpm * 2 * std::numbers::pi / 60.0;  // speed mode: 100 % = full scale
   }
 
-  for (const auto& p : profile_.rpdos) {
+  for (std::size_t pi = 0; pi < profile_.rpdos.size(); ++pi) {
+    const auto& p = profile_.rpdos[pi];
     can::Frame f;
     f.id = p.cob_id.resolve(config_.node);
     f.dlc = p.dlc;
@@ -582,9 +672,9 @@ void DriveLink::command(const DriveCommand& c, std::int64_t now_ns, std::vector<
     }
     if (clamped) {
       ++counters_.commands_clamped;
-      char buf[128];
-      std::snprintf(buf, sizeof buf, "command %.1f rpm (motor) beyond the RPDO '%s' range: clamped", motor * 60 / (2 * std::numbers::pi), p.name.c_str());
-      report("command.clamped", buf);
+      auto& r = report(ReportKind::CommandClamped);
+      r.pdo = static_cast<std::int16_t>(pi);
+      r.value = motor * 60 / (2 * std::numbers::pi);
     }
     out.push_back(f);
   }

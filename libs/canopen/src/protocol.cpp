@@ -46,20 +46,36 @@ can::Frame make_heartbeat(NodeId node, NmtState state) {
   return can::Frame::standard(cob::kHeartbeat + node, {static_cast<std::uint8_t>(state)});
 }
 
+std::optional<Heartbeat> heartbeat_of(const can::Frame& f) {
+  if (f.extended || f.id <= cob::kHeartbeat || f.id > cob::kHeartbeat + kMaxNodeId || f.remote || f.dlc != 1) {
+    return std::nullopt;
+  }
+  // Bit 7 is the node-guarding toggle; a heartbeat sends it as 0, tolerate either.
+  const auto s = static_cast<std::uint8_t>(f.data[0] & 0x7F);
+  if (s != 0x00 && s != 0x04 && s != 0x05 && s != 0x7F) return std::nullopt;
+  return Heartbeat{static_cast<NodeId>(f.id - cob::kHeartbeat), static_cast<NmtState>(s)};
+}
+
+std::optional<Emergency> emcy_of(const can::Frame& f) {
+  if (f.extended || f.id <= cob::kEmcy || f.id > cob::kEmcy + kMaxNodeId || f.remote || f.dlc != 8) return std::nullopt;
+  Emergency e;
+  e.node = static_cast<NodeId>(f.id - cob::kEmcy);
+  e.error_code = static_cast<std::uint16_t>(f.data[0] | f.data[1] << 8);
+  e.error_register = f.data[2];
+  for (std::size_t i = 0; i < 5; ++i) e.vendor[i] = f.data[3 + i];
+  return e;
+}
+
 Result<Heartbeat> parse_heartbeat(const can::Frame& f) {
+  if (auto h = heartbeat_of(f)) return Result<Heartbeat>::ok(*h);
   if (f.extended || f.id <= cob::kHeartbeat || f.id > cob::kHeartbeat + kMaxNodeId) {
     return Result<Heartbeat>::fail("not a heartbeat COB-ID");
   }
   if (f.remote) return Result<Heartbeat>::fail("remote frame on a heartbeat COB-ID (node guarding is not used)");
   if (f.dlc != 1) return Result<Heartbeat>::fail("heartbeat with " + std::to_string(f.dlc) + " data bytes (expected 1)");
-  // Bit 7 is the node-guarding toggle; a heartbeat sends it as 0, tolerate either.
-  const auto s = static_cast<std::uint8_t>(f.data[0] & 0x7F);
-  if (s != 0x00 && s != 0x04 && s != 0x05 && s != 0x7F) {
-    char buf[48];
-    std::snprintf(buf, sizeof buf, "heartbeat with unknown NMT state 0x%02X", f.data[0]);
-    return Result<Heartbeat>::fail(buf);
-  }
-  return Result<Heartbeat>::ok({static_cast<NodeId>(f.id - cob::kHeartbeat), static_cast<NmtState>(s)});
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "heartbeat with unknown NMT state 0x%02X", f.data[0]);
+  return Result<Heartbeat>::fail(buf);
 }
 
 HeartbeatMonitor::Event HeartbeatMonitor::on_heartbeat(const Heartbeat& h, std::int64_t now_ns) {
@@ -117,15 +133,10 @@ can::Frame make_emcy(const Emergency& e) {
 }
 
 Result<Emergency> parse_emcy(const can::Frame& f) {
+  if (auto e = emcy_of(f)) return Result<Emergency>::ok(*e);
   if (f.extended || f.id <= cob::kEmcy || f.id > cob::kEmcy + kMaxNodeId) return Result<Emergency>::fail("not an EMCY COB-ID");
   if (f.remote) return Result<Emergency>::fail("remote frame on an EMCY COB-ID");
-  if (f.dlc != 8) return Result<Emergency>::fail("EMCY with " + std::to_string(f.dlc) + " data bytes (expected 8)");
-  Emergency e;
-  e.node = static_cast<NodeId>(f.id - cob::kEmcy);
-  e.error_code = static_cast<std::uint16_t>(f.data[0] | f.data[1] << 8);
-  e.error_register = f.data[2];
-  for (std::size_t i = 0; i < 5; ++i) e.vendor[i] = f.data[3 + i];
-  return Result<Emergency>::ok(e);
+  return Result<Emergency>::fail("EMCY with " + std::to_string(f.dlc) + " data bytes (expected 8)");
 }
 
 std::string describe_emcy_code(std::uint16_t code) {

@@ -36,7 +36,9 @@ struct ErrorFrameInfo {
 
 // Decodes an error frame (frame.error must be set; other frames give an
 // empty info with description "not an error frame").
-ErrorFrameInfo decode_error_frame(const Frame& f);
+// describe = false leaves `description` empty and allocates nothing (the
+// real-time path: can_gateway's I/O thread needs only the state).
+ErrorFrameInfo decode_error_frame(const Frame& f, bool describe = true);
 
 // Error frames as a test or a fault injector makes them on vcan.
 Frame make_bus_off_frame();

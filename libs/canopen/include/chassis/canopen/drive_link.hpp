@@ -5,8 +5,8 @@
 // frames in, time in, frames out. No threads, no DDS.
 #pragma once
 
+#include <array>
 #include <cstdint>
-#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -63,6 +63,39 @@ enum class FailureKind : std::uint8_t {
   LeftOperational, // its heartbeat says it left NMT operational
 };
 std::string_view to_string(FailureKind k);
+
+// A problem with one drive that does not end its run, as a fixed-size
+// record: what happened and the frame or values it is about. Made on the
+// real-time thread without a string; the text for a person is made from it
+// elsewhere (DriveLink::describe).
+enum class ReportKind : std::uint8_t {
+  TpdoStale,           // a TPDO older than its timeout
+  FrameExtended,       // an extended frame on this node's filter
+  HeartbeatMalformed,
+  EmcyMalformed,
+  Emcy,                // an EMCY that is not (yet) a fault
+  SdoUnexpected,       // an SDO response outside a transfer
+  FrameUnexpected,     // a COB-ID of this node the profile does not describe
+  TpdoRemote,
+  TpdoDlc,
+  TpdoEarly,           // before NMT start
+  TpdoRange,           // a field outside its range
+  CommandClamped,      // a command beyond an RPDO field's range
+};
+inline constexpr std::size_t kReportKinds = 12;
+// "tpdo.stale", "frame.extended", ...: the last part of the diagnostic key.
+std::string_view to_string(ReportKind k);
+
+struct LinkReport {
+  ReportKind kind = ReportKind::TpdoStale;
+  std::uint64_t count = 0;     // how often, since the link was made
+  can::Frame frame{};          // the frame it is about, where there is one
+  std::int16_t pdo = -1;       // TpdoStale, TpdoRemote/Dlc/Early/Range: the profile's TPDO; CommandClamped: its RPDO
+  std::int16_t field = -1;     // TpdoRange: the field of that PDO
+  std::int64_t age_ns = 0;     // TpdoStale
+  double value = 0;            // TpdoRange: the value; CommandClamped: the command, motor rpm
+  std::int64_t raw = 0;        // TpdoRange
+};
 
 struct LinkCounters {
   std::uint64_t frames = 0;
@@ -121,18 +154,22 @@ class DriveLink {
   // Whether a throttle command can be turned into this drive's command.
   [[nodiscard]] bool accepts_throttle() const;
 
-  // Problems since the last drain, one per key with how often it happened:
-  // fn(key, count, message, is_warning_only). Keys: "<drive>.tpdo.dlc",
-  // "<drive>.tpdo.range", "<drive>.emcy", ...
+  // Problems since the last drain, the latest of each kind with how often it
+  // happened: fn(const LinkReport&). Allocates nothing.
   template <class Fn>
   void drain_reports(Fn&& fn) {
-    for (auto& [key, r] : reports_) {
+    for (auto& r : reports_) {
       if (r.fresh) {
-        fn(key, r.count, r.message);
+        fn(r.latest);
         r.fresh = false;
       }
     }
   }
+  // The report's diagnostic key ("wheel2.tpdo.dlc") and its text for a person.
+  // They read only what the constructor set, so any thread may call them
+  // while the link runs on another.
+  [[nodiscard]] std::string report_key(const LinkReport& r) const;
+  [[nodiscard]] std::string describe(const LinkReport& r) const;
 
  private:
   struct SdoStep {
@@ -147,12 +184,14 @@ class DriveLink {
   };
 
   void fail(FailureKind kind, std::string why);
-  void report(const std::string& what, const std::string& message);
+  LinkReport& report(ReportKind kind);
   void begin_configuring(std::int64_t now_ns, std::vector<can::Frame>& out);
   void next_sdo(std::int64_t now_ns, std::vector<can::Frame>& out);
   void on_heartbeat(const Heartbeat& h, std::int64_t now_ns);
-  void on_emcy(const Emergency& e);
-  void on_tpdo(TpdoState& t, const can::Frame& f);
+  void on_emcy(const Emergency& e, const can::Frame& f);
+  void on_tpdo(std::size_t index, const can::Frame& f);
+  [[nodiscard]] std::uint16_t vendor_fault_code(const Emergency& e) const;
+  [[nodiscard]] std::string emcy_text(const Emergency& e) const;
   void update_flags();
   [[nodiscard]] std::string fault_text() const;
 
@@ -187,12 +226,11 @@ class DriveLink {
 
   DriveTelemetry telemetry_;
   LinkCounters counters_;
-  struct Report {
-    std::uint64_t count = 0;
-    std::string message;
+  struct ReportSlot {
+    LinkReport latest;
     bool fresh = false;
   };
-  std::map<std::string, Report> reports_;
+  std::array<ReportSlot, kReportKinds> reports_{};
 };
 
 }  // namespace chassis::canopen

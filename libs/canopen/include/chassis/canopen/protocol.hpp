@@ -78,6 +78,8 @@ struct Heartbeat {
 can::Frame make_heartbeat(NodeId node, NmtState state);
 // For frames on 0x701..0x77F: one data byte with a known state.
 Result<Heartbeat> parse_heartbeat(const can::Frame& f);
+// The same without saying why not: allocates nothing (the real-time path).
+std::optional<Heartbeat> heartbeat_of(const can::Frame& f);
 
 // The consumer side for one node: a node that was heard and then stays
 // silent longer than the timeout has failed; a boot-up message from a node
@@ -142,6 +144,8 @@ struct Emergency {
 can::Frame make_emcy(const Emergency& e);
 // For frames on 0x081..0x0FF: exactly 8 data bytes.
 Result<Emergency> parse_emcy(const can::Frame& f);
+// The same without saying why not: allocates nothing (the real-time path).
+std::optional<Emergency> emcy_of(const can::Frame& f);
 
 // "0x2310 current, device output side" — the class of an emergency error
 // code after CiA 301 Table 21 (and the CiA 402 codes a drive commonly sends).
