@@ -120,13 +120,14 @@ void DriveLink::fail(FailureKind kind, std::string why) {
 }
 
 LinkReport& DriveLink::report(ReportKind kind) {
-  auto& slot = reports_[static_cast<std::size_t>(kind)];
-  const std::uint64_t count = slot.latest.count + 1;
-  slot.latest = LinkReport{};
-  slot.latest.kind = kind;
-  slot.latest.count = count;
-  slot.fresh = true;
-  return slot.latest;
+  const auto k = static_cast<std::size_t>(kind);
+  auto& r = reports_[k];
+  const std::uint64_t count = r.count + 1;
+  r = LinkReport{};
+  r.kind = kind;
+  r.count = count;
+  fresh_ |= 1u << k;
+  return r;
 }
 
 void DriveLink::start(std::int64_t now_ns) {

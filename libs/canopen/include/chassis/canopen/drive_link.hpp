@@ -158,11 +158,10 @@ class DriveLink {
   // happened: fn(const LinkReport&). Allocates nothing.
   template <class Fn>
   void drain_reports(Fn&& fn) {
-    for (auto& r : reports_) {
-      if (r.fresh) {
-        fn(r.latest);
-        r.fresh = false;
-      }
+    for (std::size_t k = 0; fresh_ != 0; ++k) {
+      if ((fresh_ >> k & 1u) == 0) continue;
+      fresh_ &= ~(1u << k);
+      fn(reports_[k]);
     }
   }
   // The report's diagnostic key ("wheel2.tpdo.dlc") and its text for a person.
@@ -226,11 +225,8 @@ class DriveLink {
 
   DriveTelemetry telemetry_;
   LinkCounters counters_;
-  struct ReportSlot {
-    LinkReport latest;
-    bool fresh = false;
-  };
-  std::array<ReportSlot, kReportKinds> reports_{};
+  std::array<LinkReport, kReportKinds> reports_{};  // the latest of each kind
+  std::uint32_t fresh_ = 0;                          // bit k: reports_[k] not drained yet
 };
 
 }  // namespace chassis::canopen
