@@ -10,6 +10,7 @@ add_subdirectory(service)     # chassis::service — the common frame of every s
 add_subdirectory(rt)          # chassis::rt — periodic RT loop, timing statistics, lock-free hand-off
 add_subdirectory(can)         # chassis::can — CAN bus interface: SocketCAN and an in-process bus
 add_subdirectory(canopen)     # chassis::canopen — CiA 301 master and device pieces, CiA 402, drive profiles
+add_subdirectory(canopen_sim) # chassis::canopen_sim — simulated CANopen drives for tests and sim
 add_subdirectory(mcap)        # chassis::mcap — MCAP writer and reader (recordings)
 add_subdirectory(fuzzy)       # chassis::fuzzy — Mamdani inference, query table, YAML/FLL/.fis
 add_subdirectory(control)     # chassis::control — PID and the fuzzy self-tuning PID (paper Fig. 5)

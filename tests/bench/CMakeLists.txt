@@ -30,7 +30,7 @@ set_tests_properties(dds_latency_smoke PROPERTIES LABELS bench TIMEOUT 300 SKIP_
 # can_gateway: the core's CPU cost per frame (Google Benchmark), and the
 # latency from a MotorCommands sample to its frames on the bus; see
 # docs/benchmarks.md and can_bench_vm.sh.
-chassis_executable(can_gateway_bench SOURCES can_gateway_bench.cpp LIBS chassis_can_gateway benchmark::benchmark)
+chassis_executable(can_gateway_bench SOURCES can_gateway_bench.cpp LIBS chassis_can_gateway chassis::canopen_sim benchmark::benchmark)
 target_compile_definitions(can_gateway_bench PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-chassis_executable(can_latency SOURCES can_latency.cpp LIBS chassis_can_gateway chassis::dds chassis::service chassis::core)
+chassis_executable(can_latency SOURCES can_latency.cpp LIBS chassis_can_gateway chassis::canopen_sim chassis::dds chassis::service chassis::core)
 target_compile_definitions(can_latency PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "chassis/can/virtual_bus.hpp"
-#include "chassis/canopen/virtual_drive.hpp"
+#include "chassis/canopen_sim/virtual_drive.hpp"
 #include "gateway.hpp"
 
 #ifndef CHASSIS_SOURCE_DIR
@@ -44,8 +44,8 @@ struct Running {
   explicit Running(const char* file) : config(load(file)) {
     gateway = std::make_unique<can_gateway::Gateway>(config, *gw_bus, out);
     for (const auto& d : config.drives) {
-      plants.push_back(std::make_unique<canopen::FirstOrderPlant>());
-      drives.push_back(std::make_unique<canopen::VirtualDrive>(d, *plants.back()));
+      plants.push_back(std::make_unique<canopen_sim::FirstOrderPlant>());
+      drives.push_back(std::make_unique<canopen_sim::VirtualDrive>(d, *plants.back()));
     }
     std::vector<can::Frame> o;
     for (auto& d : drives) d->power_on(now, o);
@@ -98,8 +98,8 @@ struct Running {
   std::unique_ptr<can::Bus> drive_bus = bus.open("drives");
   Count out;
   std::unique_ptr<can_gateway::Gateway> gateway;
-  std::vector<std::unique_ptr<canopen::FirstOrderPlant>> plants;
-  std::vector<std::unique_ptr<canopen::VirtualDrive>> drives;
+  std::vector<std::unique_ptr<canopen_sim::FirstOrderPlant>> plants;
+  std::vector<std::unique_ptr<canopen_sim::VirtualDrive>> drives;
   std::vector<std::vector<can::Frame>> period;  // per millisecond
   std::int64_t now = 1000 * kMs;
 };

@@ -33,7 +33,7 @@
 
 #include "chassis/can/socketcan.hpp"
 #include "chassis/can/virtual_bus.hpp"
-#include "chassis/canopen/virtual_drive.hpp"
+#include "chassis/canopen_sim/network.hpp"
 #include "chassis/cli/cli.hpp"
 #include "chassis/core/clock.hpp"
 #include "chassis/core/exit_code.hpp"
@@ -149,10 +149,10 @@ int in_process(const std::string& vendor, int samples, double rate) {
   cs::can::VirtualBus bus;
   auto gw_bus = bus.open("gateway");
   auto probe = bus.open("probe");
-  std::vector<std::unique_ptr<cs::canopen::FirstOrderPlant>> plants;
-  cs::canopen::VirtualDriveNetwork drives(bus.open("drives"));
+  std::vector<std::unique_ptr<cs::canopen_sim::FirstOrderPlant>> plants;
+  cs::canopen_sim::VirtualDriveNetwork drives(bus.open("drives"));
   for (const auto& d : cfg.drives) {
-    plants.push_back(std::make_unique<cs::canopen::FirstOrderPlant>());
+    plants.push_back(std::make_unique<cs::canopen_sim::FirstOrderPlant>());
     drives.add(d, *plants.back());
   }
   drives.start();

@@ -21,7 +21,7 @@
 #include "chassis/can/virtual_bus.hpp"
 #include "chassis/canopen/protocol.hpp"
 #include "chassis/canopen/sdo.hpp"
-#include "chassis/canopen/virtual_drive.hpp"
+#include "chassis/canopen_sim/virtual_drive.hpp"
 #include "gateway.hpp"
 
 #ifndef CHASSIS_SOURCE_DIR
@@ -66,8 +66,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::int64_t now = 1'000'000'000;
   gateway.start(now);
 
-  canopen::FirstOrderPlant plant;
-  canopen::VirtualDrive drive(cfg.drives.front(), plant);
+  canopen_sim::FirstOrderPlant plant;
+  canopen_sim::VirtualDrive drive(cfg.drives.front(), plant);
   std::vector<can::Frame> drive_out;
   drive.power_on(now, drive_out);
 

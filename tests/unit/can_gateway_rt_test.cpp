@@ -14,7 +14,7 @@
 
 #include "chassis/can/virtual_bus.hpp"
 #include "chassis/canopen/protocol.hpp"
-#include "chassis/canopen/virtual_drive.hpp"
+#include "chassis/canopen_sim/virtual_drive.hpp"
 #include "chassis/core/clock.hpp"
 #include "chassis/core/units.hpp"
 #include "chassis/testing/allocations.hpp"
@@ -111,11 +111,11 @@ TEST(CanGatewayRealTime, NoHeapAllocationOnTheIoThreadOnceRunning) {
   can::VirtualBus medium;
   auto gateway_node = medium.open("gateway");
   auto drive_node = medium.open("drives");
-  std::vector<std::unique_ptr<canopen::FirstOrderPlant>> plants;
-  std::vector<std::unique_ptr<canopen::VirtualDrive>> drives;
+  std::vector<std::unique_ptr<canopen_sim::FirstOrderPlant>> plants;
+  std::vector<std::unique_ptr<canopen_sim::VirtualDrive>> drives;
   for (const auto& d : config.drives) {
-    plants.push_back(std::make_unique<canopen::FirstOrderPlant>(0.05));
-    drives.push_back(std::make_unique<canopen::VirtualDrive>(d, *plants.back()));
+    plants.push_back(std::make_unique<canopen_sim::FirstOrderPlant>(0.05));
+    drives.push_back(std::make_unique<canopen_sim::VirtualDrive>(d, *plants.back()));
   }
   Handoff handoff;
   Gateway gateway(config, ring, handoff);

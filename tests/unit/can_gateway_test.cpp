@@ -9,7 +9,7 @@
 
 #include "chassis/can/error_frame.hpp"
 #include "chassis/can/virtual_bus.hpp"
-#include "chassis/canopen/virtual_drive.hpp"
+#include "chassis/canopen_sim/virtual_drive.hpp"
 #include "chassis/testing/process.hpp"
 #include "gateway.hpp"
 
@@ -61,8 +61,8 @@ struct Stand {
   explicit Stand(const std::string& config_file = "deploy/config/can_gateway.yaml") : config(config_for(config_file)) {
     gateway = std::make_unique<Gateway>(config, *gw_bus, rec);
     for (const auto& d : config.drives) {
-      plants.push_back(std::make_unique<canopen::FirstOrderPlant>(0.05));
-      drives.push_back(std::make_unique<canopen::VirtualDrive>(d, *plants.back()));
+      plants.push_back(std::make_unique<canopen_sim::FirstOrderPlant>(0.05));
+      drives.push_back(std::make_unique<canopen_sim::VirtualDrive>(d, *plants.back()));
     }
     std::vector<can::Frame> out;
     for (auto& d : drives) d->power_on(now, out);
@@ -125,8 +125,8 @@ struct Stand {
   std::unique_ptr<can::Bus> other = bus.open("other");
   Recorder rec;
   std::unique_ptr<Gateway> gateway;
-  std::vector<std::unique_ptr<canopen::FirstOrderPlant>> plants;
-  std::vector<std::unique_ptr<canopen::VirtualDrive>> drives;
+  std::vector<std::unique_ptr<canopen_sim::FirstOrderPlant>> plants;
+  std::vector<std::unique_ptr<canopen_sim::VirtualDrive>> drives;
   std::int64_t now = 1000 * kMs;
   msg::MotorCommands cmd{};
   bool commanding = true;

@@ -10,11 +10,14 @@
 
 #include "chassis/can/virtual_bus.hpp"
 #include "chassis/canopen/drive_link.hpp"
-#include "chassis/canopen/virtual_drive.hpp"
+#include "chassis/canopen_sim/virtual_drive.hpp"
 #include "chassis/testing/process.hpp"
 
 namespace chassis::canopen {
 namespace {
+
+using canopen_sim::FirstOrderPlant;
+using canopen_sim::VirtualDrive;
 
 constexpr std::int64_t kMs = 1'000'000;
 

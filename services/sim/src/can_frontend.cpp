@@ -19,12 +19,12 @@ PlantWheel::PlantWheel(plant::Plant& plant, const canopen::DriveConfig& drive)
       gear_(plant.params().drive.gear_ratio),
       cia402_(drive.profile->kind == canopen::DriveKind::Cia402) {}
 
-void PlantWheel::command(double motor_speed_radps, canopen::PowerStage stage, std::int64_t now_ns) {
+void PlantWheel::command(double motor_speed_radps, canopen_sim::PowerStage stage, std::int64_t now_ns) {
   (void)now_ns;  // the plant runs on its own steps
   plant::DriveCommand c;
   c.mode = plant::CommandMode::Speed;
-  c.enable = stage != canopen::PowerStage::Off;
-  c.quick_stop = stage == canopen::PowerStage::QuickStop;
+  c.enable = stage != canopen_sim::PowerStage::Off;
+  c.quick_stop = stage == canopen_sim::PowerStage::QuickStop;
   c.wheel_speed_radps = motor_speed_radps / gear_ * direction_;
   plant_.command(wheel_, c);
 }
@@ -69,7 +69,7 @@ CanFrontEnd::CanFrontEnd(plant::Plant& plant, can::Bus& bus, const std::vector<c
     : plant_(plant), bus_(bus), estop_(estop), true_pose_(true_pose), timing_(timing), counters_(counters) {
   for (const auto& d : drives) {
     wheels_.push_back(std::make_unique<PlantWheel>(plant, d));
-    drives_.push_back(std::make_unique<canopen::VirtualDrive>(d, *wheels_.back()));
+    drives_.push_back(std::make_unique<canopen_sim::VirtualDrive>(d, *wheels_.back()));
   }
   // Only what the drives listen to: NMT, SYNC and each node's own COB-IDs.
   std::vector<can::Filter> filters{can::Filter::exact(canopen::cob::kNmt), can::Filter::exact(canopen::cob::kSync)};

@@ -1,5 +1,5 @@
 // The CAN face of the simulated vehicle: the four drives as CANopen nodes on
-// a CAN bus (chassis::canopen::VirtualDrive, speaking the drive profile the
+// a CAN bus (chassis::canopen_sim::VirtualDrive, speaking the drive profile the
 // gateway is configured with — heartbeat, SDO, PDO mapping, CiA 402 or the
 // VCL map, EMCY), each in front of one wheel of chassis::plant. The real
 // can_gateway then runs against it: MotorCommands and WheelState are its
@@ -15,7 +15,7 @@
 
 #include "chassis/can/bus.hpp"
 #include "chassis/canopen/profile.hpp"
-#include "chassis/canopen/virtual_drive.hpp"
+#include "chassis/canopen_sim/virtual_drive.hpp"
 #include "chassis/config/config.hpp"
 #include "chassis/dds/dds.hpp"
 #include "chassis/plant/plant.hpp"
@@ -27,10 +27,10 @@ namespace chassis::sim {
 // One wheel of the plant behind a simulated drive's power stage: motor side
 // in, motor side out, through the drive's mounting direction and the plant's
 // gearbox.
-class PlantWheel final : public canopen::DrivePlant {
+class PlantWheel final : public canopen_sim::DrivePlant {
  public:
   PlantWheel(plant::Plant& plant, const canopen::DriveConfig& drive);
-  void command(double motor_speed_radps, canopen::PowerStage stage, std::int64_t now_ns) override;
+  void command(double motor_speed_radps, canopen_sim::PowerStage stage, std::int64_t now_ns) override;
   [[nodiscard]] double speed_radps() const override;
   [[nodiscard]] double position_rad() const override;
   [[nodiscard]] double current_a() const override;
@@ -76,7 +76,7 @@ class CanFrontEnd {
   LoopTiming timing_;
   LoopCounters& counters_;
   std::vector<std::unique_ptr<PlantWheel>> wheels_;
-  std::vector<std::unique_ptr<canopen::VirtualDrive>> drives_;
+  std::vector<std::unique_ptr<canopen_sim::VirtualDrive>> drives_;
   std::atomic<std::uint64_t> bad_rpdos_{0};
 };
 
