@@ -8,4 +8,4 @@ add_library(chassis_mcap STATIC src/crc32.cpp src/compression.cpp src/writer.cpp
                                 src/recover.cpp)
 add_library(chassis::mcap ALIAS chassis_mcap)
 target_include_directories(chassis_mcap PUBLIC include PRIVATE src)
-target_link_libraries(chassis_mcap PUBLIC chassis::options PRIVATE PkgConfig::ZSTD PkgConfig::LZ4)
+target_link_libraries(chassis_mcap PUBLIC chassis::options PRIVATE chassis::core PkgConfig::ZSTD PkgConfig::LZ4)

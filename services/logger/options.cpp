@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "chassis/core/units.hpp"
+
 namespace chassis::logger {
 namespace {
 
@@ -21,14 +23,12 @@ RecordOptions read_record_options(const config::Node& cfg, const Resolve& resolv
   o.filter.exclude = cfg.get_or<std::vector<std::string>>("exclude", {});
   o.writer.compression = cfg.get_enum_or<mcap::Compression>("compression", mcap::Compression::Zstd, kCompressions);
   o.writer.compression_level = cfg.get_or<int>("compression_level", 1, config::in_range(0, 22));
-  o.writer.chunk_interval_ns =
-      static_cast<std::int64_t>(cfg.get_or<double>("chunk_interval_ms", 1000.0, config::in_range(10.0, 60000.0)) * 1e6);
+  o.writer.chunk_interval_ns = units::ms_to_ns(cfg.get_or<double>("chunk_interval_ms", 1000.0, config::in_range(10.0, 60000.0)));
   o.writer.chunk_size_bytes =
       static_cast<std::uint64_t>(cfg.get_or<double>("chunk_size_kib", 1024.0, config::in_range(1.0, 1048576.0)) * 1024.0);
   o.split_size_bytes =
       static_cast<std::uint64_t>(cfg.get_or<double>("split_size_mib", 0.0, config::in_range(0.0, 1048576.0)) * 1048576.0);
-  o.split_duration_ns =
-      static_cast<std::int64_t>(cfg.get_or<double>("split_duration_s", 0.0, config::in_range(0.0, 604800.0)) * 1e9);
+  o.split_duration_ns = units::s_to_ns(cfg.get_or<double>("split_duration_s", 0.0, config::in_range(0.0, 604800.0)));
   o.start_paused = cfg.get_or<bool>("start_paused", false);
   o.window_s = cfg.get_or<double>("window_s", 10.0, config::in_range(0.1, 3600.0));
   o.reader_depth = cfg.get_or<std::int32_t>("reader_depth", 128, config::in_range(1, 100000));

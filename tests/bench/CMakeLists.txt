@@ -2,20 +2,20 @@
 # CTest tests — their figures depend on the machine and go into docs/benchmarks.md.
 
 # PeriodicLoop against cyclictest; see rt_vs_cyclictest.sh.
-chassis_executable(rt_loop_bench SOURCES rt_loop_bench.cpp LIBS chassis::rt)
+chassis_executable(rt_loop_bench SOURCES rt_loop_bench.cpp LIBS chassis::rt chassis::cli)
 
 # The recorder's sustained rate beside a plain counting subscriber; see docs/benchmarks.md.
-chassis_executable(logger_bench SOURCES logger_bench.cpp LIBS chassis::dds chassis::mcap chassis::core chassis::test_support)
+chassis_executable(logger_bench SOURCES logger_bench.cpp LIBS chassis::dds chassis::mcap chassis::cli chassis::core chassis::test_support)
 add_dependencies(logger_bench logger)
 find_package(benchmark REQUIRED)
 
 # Fuzzy inference, direct and table, and a fuzzy-PID step; see fuzzy_vs_fuzzylite.sh.
-chassis_executable(fuzzy_bench SOURCES fuzzy_bench.cpp LIBS chassis::fuzzy chassis::control benchmark::benchmark)
+chassis_executable(fuzzy_bench SOURCES fuzzy_bench.cpp LIBS chassis::fuzzy chassis::control chassis::cli benchmark::benchmark)
 target_compile_definitions(fuzzy_bench PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Benchmark tools: dedicated executables, run by hand or by the scripts here,
 # never as timed unit tests (their figures go to docs/benchmarks.md).
 add_executable(dds_latency dds_latency.cpp)
-target_link_libraries(dds_latency PRIVATE chassis::options chassis::dds chassis::core)
+target_link_libraries(dds_latency PRIVATE chassis::options chassis::cli chassis::dds chassis::core)
 set_target_properties(dds_latency PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/tests")
 
 # A short run of the whole comparison, label `bench`: it fails when a pairing
@@ -30,9 +30,9 @@ set_tests_properties(dds_latency_smoke PROPERTIES LABELS bench TIMEOUT 300 SKIP_
 # can_gateway: the core's CPU cost per frame (Google Benchmark), and the
 # latency from a MotorCommands sample to its frames on the bus; see
 # docs/benchmarks.md and can_bench_vm.sh.
-chassis_executable(can_gateway_bench SOURCES can_gateway_bench.cpp LIBS chassis_can_gateway benchmark::benchmark)
+chassis_executable(can_gateway_bench SOURCES can_gateway_bench.cpp LIBS chassis_can_gateway chassis::canopen_sim benchmark::benchmark)
 target_compile_definitions(can_gateway_bench PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-chassis_executable(can_latency SOURCES can_latency.cpp LIBS chassis_can_gateway chassis::dds chassis::service chassis::core)
+chassis_executable(can_latency SOURCES can_latency.cpp LIBS chassis_can_gateway chassis::canopen_sim chassis::dds chassis::service chassis::core)
 target_compile_definitions(can_latency PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The MCAP reader (open, read, scan, chunk check, recover) through its public API; see docs/benchmarks.md.

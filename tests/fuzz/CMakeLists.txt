@@ -47,7 +47,7 @@ function(chassis_fuzz_target name)
 endfunction()
 
 # CAN frames into every decoder of both sides of the bus (gateway, simulated drive).
-chassis_fuzz_target(can_frame_fuzz SOURCES frame_fuzz.cpp LIBS chassis_can_gateway)
+chassis_fuzz_target(can_frame_fuzz SOURCES frame_fuzz.cpp LIBS chassis_can_gateway chassis::canopen_sim)
 
 # The configuration every service and tool reads: YAML through chassis::config into each reader.
 chassis_fuzz_target(config_fuzz SOURCES config_fuzz.cpp

@@ -4,12 +4,14 @@
 #include <cmath>
 #include <set>
 
+#include "chassis/core/units.hpp"
+
 namespace chassis::canopen {
 namespace {
 
 using config::Node;
 
-std::int64_t ms_to_ns(double ms) { return static_cast<std::int64_t>(std::llround(ms * 1e6)); }
+using units::ms_to_ns;
 
 // Plausible ranges, argued in deploy/drives/README.md.
 constexpr config::InRange<double> kStartupTimeout_ms{10.0, 60'000.0};
