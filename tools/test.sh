@@ -32,9 +32,9 @@ fi
 echo "test: running unit and integration tests"
 ctest --test-dir "$build" -L 'unit|integration' -j "$jobs" --output-on-failure --timeout 300
 
-# The CAN frame decoders under libFuzzer, for a bounded time, in a build of
-# their own with clang and the sanitizers (tests/fuzz).
-"$here/tests/fuzz/run-fuzz.sh" "$build/fuzz" "${FUZZ_SECONDS:-60}"
+# Every fuzz target (tests/fuzz/README.md) under libFuzzer, each for a bounded
+# time, in a build of its own with clang and the sanitizers.
+"$here/tests/fuzz/run-fuzz.sh" "$build/fuzz" "${FUZZ_SECONDS:-20}"
 
 # What needs a kernel CAN stack: in one VM boot on a kernel without CAN
 # (tests/vm/can-tests.sh; the Debian kernel is fetched once into
