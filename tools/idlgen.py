@@ -23,6 +23,7 @@ import os
 import re
 import sys
 from dataclasses import dataclass, field
+from typing import Callable
 
 PRIMITIVES = {
     # idl name: (C++ type, Cyclone C type)
@@ -477,97 +478,104 @@ def emit_types(p: Parser):
     return "\n".join(o) + "\n"
 
 
-def emit_fastdds(p: Parser, headers):
-    o = [HEADER, "// Converts between chassis::msg types and fastddsgen's classes.\n"]
+@dataclass
+class Vendor:
+    """What differs between the two vendors' glue; emit_glue writes the rest.
+
+    fastddsgen makes C++ classes (`::chassis::X`, fields read and written
+    through accessors `x()`, strings as std::string); idlc makes C structs
+    (`chassis_X`, plain members, bounded strings as char arrays, topic
+    descriptors `chassis_X_desc`)."""
+    name: str             # the CLI verb, and the glue's namespace chassis::dds::<name>
+    comment: str          # the generated file's second line
+    includes: Callable[[str], list[str]]   # IDL file's base name -> the headers the vendor made of it
+    preamble: list[str]   # lines before those includes
+    vendor_type: Callable[[str], str]      # scoped IDL name -> the vendor's type
+    accessor: str         # how a vendor field is named: "{}()" or "{}"
+    string_to: str        # statement: neutral String<N> `{s}` into vendor `{t}` (bound {n})
+    string_from: str      # statement: vendor `{s}` into neutral String<N> `{t}` (bound {n})
+    table_entry: Callable[[str, str], list[str]]  # (neutral name, vendor type) -> one TypeOps entry
+
+
+FASTDDS = Vendor(
+    name="fastdds",
+    comment="// Converts between chassis::msg types and fastddsgen's classes.\n",
+    includes=lambda h: [f'#include "{h}.h"', f'#include "{h}PubSubTypes.h"'],
+    preamble=[],
+    vendor_type=lambda scoped: f"::{scoped}",
+    accessor="{}()",
+    string_to="{t} = {s}.c_str();",
+    string_from="{t} = std::string_view({s}.c_str(), {s}.size());",
+    table_entry=lambda n, v: [
+        f"      {{[]() -> eprosima::fastdds::dds::TopicDataType* {{ return new {v}PubSubType(); }},",
+        f"       []() -> void* {{ return new {v}(); }},",
+        f"       [](void* s) {{ delete static_cast<{v}*>(s); }},",
+        f"       [](const void* n, void* v) {{ to_vendor(*static_cast<const msg::{n}*>(n), *static_cast<{v}*>(v)); }},",
+        f"       [](const void* v, void* n) {{ from_vendor(*static_cast<const {v}*>(v), *static_cast<msg::{n}*>(n)); }}}},",
+    ],
+)
+
+CYCLONE = Vendor(
+    name="cyclone",
+    comment="// Converts between chassis::msg types and idlc's C structs.\n",
+    includes=lambda h: [f'#include "{h}.h"'],
+    preamble=["#include <cstring>\n"],
+    vendor_type=lambda scoped: scoped.replace("::", "_"),
+    accessor="{}",
+    string_to="std::memcpy({t}, {s}.c_str(), {s}.size() + 1);",
+    string_from="{t} = std::string_view({s}, ::strnlen({s}, {n}));",
+    table_entry=lambda n, v: [
+        f"      {{&{v}_desc, sizeof({v}),",
+        f"       [](const void* n, void* v) {{ to_vendor(*static_cast<const msg::{n}*>(n), *static_cast<{v}*>(v)); }},",
+        f"       [](const void* v, void* n) {{ from_vendor(*static_cast<const {v}*>(v), *static_cast<msg::{n}*>(n)); }}}},",
+    ],
+)
+
+VENDORS = {v.name: v for v in (FASTDDS, CYCLONE)}
+
+
+def emit_glue(p: Parser, headers, v: Vendor):
+    """The vendor's conversion functions and its TypeOps table (<name>/type_ops.hpp)."""
+    o = [HEADER, v.comment] + v.preamble
     for h in headers:
-        o.append(f'#include "{h}.h"')
-        o.append(f'#include "{h}PubSubTypes.h"')
-    o += ['\n#include "chassis/msg/types.hpp"', '#include "fastdds/type_ops.hpp"\n',
-          "namespace chassis::dds::fastdds {", "namespace {\n"]
+        o += v.includes(h)
+    o += ['\n#include "chassis/msg/types.hpp"', f'#include "{v.name}/type_ops.hpp"\n',
+          f"namespace chassis::dds::{v.name} {{", "namespace {\n"]
     # forward declarations so nested structs convert in any order
     for name in p.order:
         if name in p.structs:
-            n = short(name)
-            o.append(f"void to_vendor(const msg::{n}& in, ::{name}& out);")
-            o.append(f"void from_vendor(const ::{name}& in, msg::{n}& out);")
+            n, vt = short(name), v.vendor_type(name)
+            o.append(f"void to_vendor(const msg::{n}& in, {vt}& out);")
+            o.append(f"void from_vendor(const {vt}& in, msg::{n}& out);")
     for name in p.order:
         if name not in p.structs:
             continue
-        n = short(name)
-        s = p.structs[name]
+        n, vt = short(name), v.vendor_type(name)
         to, fr = [], []
-        for f in s.fields:
-            to += convert_lines(p, f, f"in.{f.name}", f"out.{f.name}()", "to_fast")
-            fr += convert_lines(p, f, f"in.{f.name}()", f"out.{f.name}", "from_fast")
-        o.append(f"\nvoid to_vendor(const msg::{n}& in, ::{name}& out) {{")
+        for f in p.structs[name].fields:
+            vf = v.accessor.format(f.name)
+            to += convert_lines(p, v, f, f"in.{f.name}", f"out.{vf}", to_vendor=True)
+            fr += convert_lines(p, v, f, f"in.{vf}", f"out.{f.name}", to_vendor=False)
+        o.append(f"\nvoid to_vendor(const msg::{n}& in, {vt}& out) {{")
         o += ["  " + x for x in to]
         o.append("}")
-        o.append(f"void from_vendor(const ::{name}& in, msg::{n}& out) {{")
+        o.append(f"void from_vendor(const {vt}& in, msg::{n}& out) {{")
         o += ["  " + x for x in fr]
         o.append("}")
     o.append("\n}  // namespace\n")
     o.append("const TypeOps& type_ops(msg::TypeId id) {")
     o.append("  static const TypeOps table[] = {")
     for s in p.structs.values():
-        if not is_topic(s):
-            continue
-        n, name = short(s.scoped), s.scoped
-        o.append(f"      {{[]() -> eprosima::fastdds::dds::TopicDataType* {{ return new ::{name}PubSubType(); }},")
-        o.append(f"       []() -> void* {{ return new ::{name}(); }},")
-        o.append(f"       [](void* s) {{ delete static_cast<::{name}*>(s); }},")
-        o.append(f"       [](const void* n, void* v) {{ to_vendor(*static_cast<const msg::{n}*>(n), *static_cast<::{name}*>(v)); }},")
-        o.append(f"       [](const void* v, void* n) {{ from_vendor(*static_cast<const ::{name}*>(v), *static_cast<msg::{n}*>(n)); }}}},")
+        if is_topic(s):
+            o += v.table_entry(short(s.scoped), v.vendor_type(s.scoped))
     o.append("  };")
     o.append("  return table[static_cast<std::size_t>(id)];")
     o.append("}\n")
-    o.append("}  // namespace chassis::dds::fastdds")
+    o.append(f"}}  // namespace chassis::dds::{v.name}")
     return "\n".join(o) + "\n"
 
 
-def emit_cyclone(p: Parser, headers):
-    o = [HEADER, "// Converts between chassis::msg types and idlc's C structs.\n", "#include <cstring>\n"]
-    for h in headers:
-        o.append(f'#include "{h}.h"')
-    o += ['\n#include "chassis/msg/types.hpp"', '#include "cyclone/type_ops.hpp"\n',
-          "namespace chassis::dds::cyclone {", "namespace {\n"]
-    for name in p.order:
-        if name in p.structs:
-            n, c = short(name), name.replace("::", "_")
-            o.append(f"void to_vendor(const msg::{n}& in, {c}& out);")
-            o.append(f"void from_vendor(const {c}& in, msg::{n}& out);")
-    for name in p.order:
-        if name not in p.structs:
-            continue
-        n, c = short(name), name.replace("::", "_")
-        s = p.structs[name]
-        to, fr = [], []
-        for f in s.fields:
-            to += convert_lines(p, f, f"in.{f.name}", f"out.{f.name}", "to_c")
-            fr += convert_lines(p, f, f"in.{f.name}", f"out.{f.name}", "from_c")
-        o.append(f"\nvoid to_vendor(const msg::{n}& in, {c}& out) {{")
-        o += ["  " + x for x in to]
-        o.append("}")
-        o.append(f"void from_vendor(const {c}& in, msg::{n}& out) {{")
-        o += ["  " + x for x in fr]
-        o.append("}")
-    o.append("\n}  // namespace\n")
-    o.append("const TypeOps& type_ops(msg::TypeId id) {")
-    o.append("  static const TypeOps table[] = {")
-    for s in p.structs.values():
-        if not is_topic(s):
-            continue
-        n, c = short(s.scoped), s.scoped.replace("::", "_")
-        o.append(f"      {{&{c}_desc, sizeof({c}),")
-        o.append(f"       [](const void* n, void* v) {{ to_vendor(*static_cast<const msg::{n}*>(n), *static_cast<{c}*>(v)); }},")
-        o.append(f"       [](const void* v, void* n) {{ from_vendor(*static_cast<const {c}*>(v), *static_cast<msg::{n}*>(n)); }}}},")
-    o.append("  };")
-    o.append("  return table[static_cast<std::size_t>(id)];")
-    o.append("}\n")
-    o.append("}  // namespace chassis::dds::cyclone")
-    return "\n".join(o) + "\n"
-
-
-def convert_lines(p: Parser, f: Field, src, dst, direction):
+def convert_lines(p: Parser, v: Vendor, f: Field, src, dst, to_vendor: bool):
     """C++ statements that copy one field, arrays element by element."""
     lines = []
     idx = ""
@@ -577,24 +585,12 @@ def convert_lines(p: Parser, f: Field, src, dst, direction):
     ind = "  " * len(f.dims)
     s, t = src + idx, dst + idx
     if f.type == "string":
-        if direction == "to_fast":
-            stmt = f"{t} = {s}.c_str();"
-        elif direction == "from_fast":
-            stmt = f"{t} = std::string_view({s}.c_str(), {s}.size());"
-        elif direction == "to_c":
-            stmt = f"std::memcpy({t}, {s}.c_str(), {s}.size() + 1);"
-        else:
-            stmt = f"{t} = std::string_view({s}, ::strnlen({s}, {f.bound}));"
+        stmt = (v.string_to if to_vendor else v.string_from).format(s=s, t=t, n=f.bound)
     elif f.type in p.structs:
-        fn = "to_vendor" if direction in ("to_fast", "to_c") else "from_vendor"
-        stmt = f"{fn}({s}, {t});"
+        stmt = f"{'to_vendor' if to_vendor else 'from_vendor'}({s}, {t});"
     elif f.type in p.enums:
-        if direction == "to_fast":
-            stmt = f"{t} = static_cast<::{f.type}>({s});"
-        elif direction == "to_c":
-            stmt = f"{t} = static_cast<{f.type.replace('::', '_')}>({s});"
-        else:
-            stmt = f"{t} = static_cast<msg::{short(f.type)}>({s});"
+        target = v.vendor_type(f.type) if to_vendor else f"msg::{short(f.type)}"
+        stmt = f"{t} = static_cast<{target}>({s});"
     else:
         stmt = f"{t} = {s};"
     lines.append(ind + stmt)
@@ -621,10 +617,8 @@ def main():
     headers = [os.path.splitext(os.path.basename(f))[0] for f in a.idl]
     if a.what == "types":
         text = emit_types(p)
-    elif a.what == "fastdds":
-        text = emit_fastdds(p, headers)
-    elif a.what == "cyclone":
-        text = emit_cyclone(p, headers)
+    elif a.what in VENDORS:
+        text = emit_glue(p, headers, VENDORS[a.what])
     else:
         text = "\n".join(short(s.scoped) for s in p.structs.values() if is_topic(s)) + "\n"
     if a.out:
