@@ -6,14 +6,33 @@ vendor's type support from them; this script generates what neither does:
 
   types     chassis/msg/types.hpp: plain C++ structs (chassis::msg::*), a field
             visitor, type names, a self-contained IDL text per topic type (the
-            MCAP `omgidl` schema) and a TypeId per topic type.
+            MCAP `omgidl` schema), for ROS types also the ROS name and the
+            `ros2msg` text (.msg definitions), and a TypeId per topic type.
   fastdds   glue between those structs and fastddsgen's classes.
   cyclone   glue between those structs and idlc's C structs.
 
 It understands the subset of IDL 4 the project uses: modules, enums, constants,
-@final structs, fields of primitive, bounded string, enum and struct type, and
-fixed-size arrays of them. Anything else is an error naming file and line, so
-the IDL cannot drift into something the glue silently mishandles.
+@final structs, fields of primitive, string, enum and struct type, fixed-size
+arrays of them, and unbounded sequences of primitives, strings and structs.
+Anything else is an error naming file and line, so the IDL cannot drift into
+something the glue silently mishandles.
+
+Two families of types, told apart by their module:
+
+  chassis::X                   the stack's own. Fixed-size by rule: bounded
+                               strings and arrays only, so that copying a
+                               message never allocates (the real-time loops
+                               rely on it). C++: chassis::msg::X. A topic type
+                               is a struct whose first field is
+                               `MessageHeader header`.
+  <pkg>::msg::dds_::<Name>_    ROS 2 messages under the DDS names ROS uses on
+                               the wire (rmw's `dds_` sub-module and trailing
+                               underscore). Unbounded strings and sequences
+                               allowed; constants of a message sit in module
+                               `<Name>_Constants` beside it, as ROS generates
+                               them. C++: chassis::msg::<pkg>::msg::<Name>,
+                               constants as its static members. Every ROS
+                               struct is a topic type.
 """
 
 from __future__ import annotations
@@ -53,9 +72,11 @@ class IdlError(Exception):
 class Field:
     name: str
     type: str           # primitive name, "string", or scoped user type "chassis::X"
-    bound: int = 0      # for string
+    bound: int = 0      # for string: its bound, 0 = unbounded
     dims: list[int] = field(default_factory=list)
     line: int = 0
+    seq: bool = False   # an unbounded sequence<type>
+    default: str = ""   # @default(value=...) of a primitive field, as written
 
 
 @dataclass
@@ -64,6 +85,7 @@ class Struct:
     fields: list[Field]
     annotations: list[str]
     file: str
+    line: int = 0
 
 
 @dataclass
@@ -71,6 +93,7 @@ class Enum:
     scoped: str
     values: list[str]
     file: str
+    line: int = 0
 
 
 @dataclass
@@ -79,9 +102,10 @@ class Const:
     type: str
     value: str
     file: str
+    line: int = 0
 
 
-TOKEN = re.compile(r"\s+|//[^\n]*|/\*.*?\*/|(?P<tok>::|[A-Za-z_][A-Za-z0-9_]*|0[xX][0-9a-fA-F]+|\d+|\"[^\"]*\"|[{}();,<>\[\]=@-])", re.S)
+TOKEN = re.compile(r"\s+|//[^\n]*|/\*.*?\*/|(?P<tok>::|[A-Za-z_][A-Za-z0-9_]*|0[xX][0-9a-fA-F]+|\d+\.\d*(?:[eE][-+]?\d+)?|\d+|\"[^\"]*\"|[{}();,<>\[\]=@-])", re.S)
 
 
 def tokenize(text: str, path: str):
@@ -216,30 +240,47 @@ class Parser:
         self.err(f"unknown type '{name}'")
 
     def parse_type(self, scope):
+        """(type, string bound, is a sequence). Which family may use what is
+        checked once everything is parsed (check_modules)."""
         tok = self.take()
+        if tok == "sequence":
+            self.take("<")
+            inner, bound, seq = self.parse_type(scope)
+            if seq:
+                self.err("sequences of sequences are not supported")
+            if self.peek() == ",":
+                self.err("bounded sequences are not supported: write sequence<T>")
+            self.take(">")
+            if inner in self.enums:
+                self.err("sequences of enums are not supported")
+            if inner == "string" and bound:
+                self.err("sequences of bounded strings are not supported: write sequence<string>")
+            return inner, bound, True
         if tok == "string":
             if self.peek() != "<":
-                self.err("unbounded strings are not supported: write string<N> so messages stay fixed-size")
+                return "string", 0, False
             self.take("<")
             bound = int(self.take(), 0)
             self.take(">")
-            return "string", bound
-        if tok in ("sequence", "map", "wstring", "any", "fixed", "long double"):
+            if bound < 1:
+                self.err("a string bound must be at least 1")
+            return "string", bound, False
+        if tok in ("map", "wstring", "any", "fixed", "long double"):
             self.err(f"'{tok}' is not supported; use fixed-size arrays")
         if tok == "unsigned":
             nxt = self.take()
             if nxt == "long" and self.peek() == "long":
                 self.take()
-                return "uint64", 0
-            return {"short": "uint16", "long": "uint32"}[nxt], 0
+                return "uint64", 0, False
+            return {"short": "uint16", "long": "uint32"}[nxt], 0, False
         if tok == "long" and self.peek() == "long":
             self.take()
-            return "int64", 0
+            return "int64", 0, False
         name = tok
         while self.peek() == "::":
             self.take("::")
             name += "::" + self.ident()
-        return self.resolve(name, scope), 0
+        return self.resolve(name, scope), 0, False
 
     def parse_struct(self, scope, annotations):
         name = self.ident()
@@ -250,13 +291,28 @@ class Parser:
             if a != "final":
                 self.err(f"unsupported annotation @{a} on struct {name}")
         self.declare(scoped)
+        struct_line = self.line()
         self.take("{")
         fields = []
         while self.peek() != "}":
+            default = ""
             if self.peek() == "@":
-                self.err("field annotations are not supported")
+                self.take("@")
+                if self.ident() != "default":
+                    self.err("the only field annotation supported is @default(value=...)")
+                self.take("(")
+                self.take("value")
+                self.take("=")
+                default = self.take()
+                if default == "-":
+                    default = "-" + self.take()
+                if not re.match(r"-?(0[xX][0-9a-fA-F]+|\d+(\.\d*([eE][-+]?\d+)?)?)$", default):
+                    self.err(f"@default value '{default}': a number is expected")
+                self.take(")")
             ln = self.line()
-            ftype, bound = self.parse_type(scope)
+            ftype, bound, seq = self.parse_type(scope)
+            if default and (ftype not in PRIMITIVES or seq):
+                self.err("@default applies to a primitive field only")
             while True:
                 fname = self.ident()
                 if fname.lower() == ftype.split("::")[-1].lower():
@@ -268,7 +324,11 @@ class Parser:
                     self.take("[")
                     dims.append(int(self.take(), 0))
                     self.take("]")
-                fields.append(Field(fname, ftype, bound, dims, ln))
+                if dims and seq:
+                    self.err("arrays of sequences are not supported")
+                if dims and default:
+                    self.err("@default applies to a single value, not an array")
+                fields.append(Field(fname, ftype, bound, dims, ln, seq, default))
                 if self.peek() == ",":
                     self.take(",")
                     continue
@@ -278,12 +338,13 @@ class Parser:
         self.take(";")
         if not fields:
             self.err(f"struct {name} is empty")
-        self.structs[scoped] = Struct(scoped, fields, annotations, self.path)
+        self.structs[scoped] = Struct(scoped, fields, annotations, self.path, struct_line)
 
     def parse_enum(self, scope):
         name = self.ident()
         scoped = self.scoped(scope, name)
         self.declare(scoped)
+        enum_line = self.line()
         self.take("{")
         values = []
         while True:
@@ -294,11 +355,12 @@ class Parser:
             break
         self.take("}")
         self.take(";")
-        self.enums[scoped] = Enum(scoped, values, self.path)
+        self.enums[scoped] = Enum(scoped, values, self.path, enum_line)
 
     def parse_const(self, scope):
-        ctype, _ = self.parse_type(scope)
-        if ctype not in PRIMITIVES:
+        const_line = self.line()
+        ctype, _, seq = self.parse_type(scope)
+        if ctype not in PRIMITIVES or seq:
             self.err("only primitive constants are supported")
         name = self.ident()
         self.take("=")
@@ -308,15 +370,119 @@ class Parser:
         self.take(";")
         scoped = self.scoped(scope, name)
         self.declare(scoped)
-        self.consts[scoped] = Const(scoped, ctype, value, self.path)
+        self.consts[scoped] = Const(scoped, ctype, value, self.path, const_line)
 
 
 # ---------------------------------------------------------------------------
-# helpers shared by the emitters
+# the two families and their names
+
+ROS_DDS_MODULE = "dds_"
+ROS_CONSTANTS_SUFFIX = "_Constants"
+ROS_PRIMITIVES = {
+    # idl name: .msg name
+    "boolean": "bool", "octet": "byte", "char": "char", "int8": "int8", "uint8": "uint8",
+    "int16": "int16", "uint16": "uint16", "int32": "int32", "uint32": "uint32", "int64": "int64",
+    "uint64": "uint64", "short": "int16", "long": "int32", "float": "float32", "double": "float64",
+}
+
 
 def short(scoped):
     return scoped.split("::")[-1]
 
+
+def is_ros(scoped):
+    """<pkg>::msg::dds_::<Name>_ (and its constants module's members)."""
+    parts = scoped.split("::")
+    return len(parts) >= 4 and parts[1] == "msg" and parts[2] == ROS_DDS_MODULE
+
+
+def cpp_namespace(scoped):
+    """The C++ namespace a type or constant lives in, relative to chassis::msg."""
+    if not is_ros(scoped):
+        return ""
+    return "::".join(scoped.split("::")[:2])
+
+
+def cpp_name(scoped):
+    """Its unqualified C++ name: X, or the ROS name without the trailing '_'."""
+    n = short(scoped)
+    return n[:-1] if is_ros(scoped) and n.endswith("_") else n
+
+
+def cpp_ref(scoped):
+    """Its C++ name as written inside namespace chassis::msg."""
+    ns = cpp_namespace(scoped)
+    return f"{ns}::{cpp_name(scoped)}" if ns else cpp_name(scoped)
+
+
+def id_name(scoped):
+    """Its TypeId enumerator: X, or pkg_msg_Name."""
+    return cpp_ref(scoped).replace("::", "_")
+
+
+def ros_name(scoped):
+    """pkg/msg/Name, the name ROS tools use (schema names in rosbag2 files)."""
+    parts = scoped.split("::")
+    return f"{parts[0]}/msg/{cpp_name(scoped)}"
+
+
+def ros_constants_owner(scoped):
+    """The struct a ROS constant belongs to: <pkg>::msg::dds_::<Name>_Constants::C -> ..::<Name>_."""
+    parts = scoped.split("::")
+    if len(parts) != 5 or not parts[3].endswith(ROS_CONSTANTS_SUFFIX):
+        return None
+    return "::".join(parts[:3] + [parts[3][: -len(ROS_CONSTANTS_SUFFIX)] + "_"])
+
+
+def is_dynamic_field(f: Field):
+    return f.seq or (f.type == "string" and f.bound == 0)
+
+
+def is_dynamic(p: Parser, scoped):
+    """Holds an unbounded string or a sequence, itself or in a nested struct."""
+    return any(is_dynamic_field(f) or (f.type in p.structs and is_dynamic(p, f.type))
+               for f in p.structs[scoped].fields)
+
+
+def check_modules(p: Parser):
+    """Every definition in one of the two families, each within its rules."""
+    def fail(file, line, msg):
+        raise IdlError(f"{file}:{line}: {msg}")
+
+    for name in p.order:
+        item = p.structs.get(name) or p.enums.get(name) or p.consts.get(name)
+        parts = name.split("::")
+        if parts[0] == "chassis" and len(parts) == 2:
+            continue
+        if is_ros(name):
+            if name in p.enums:
+                fail(item.file, item.line, f"enum {name}: ROS messages have no enums (use constants)")
+            if name in p.structs and len(parts) == 4 and parts[3].endswith("_"):
+                continue
+            if name in p.consts and ros_constants_owner(name) in p.structs:
+                continue
+            if name in p.consts:
+                fail(item.file, item.line, f"constant {name}: a ROS constant sits in module <Name>{ROS_CONSTANTS_SUFFIX} "
+                     "beside its struct <Name>_")
+            fail(item.file, item.line, f"{name}: a ROS message is <package>::msg::{ROS_DDS_MODULE}::<Name>_")
+        fail(item.file, item.line, f"{name}: every definition must be in module chassis, or be a ROS message "
+             f"<package>::msg::{ROS_DDS_MODULE}::<Name>_")
+    for s in p.structs.values():
+        for f in s.fields:
+            if not is_ros(s.scoped):
+                if is_dynamic_field(f):
+                    what = "sequences" if f.seq else "unbounded strings"
+                    fail(s.file, f.line, f"{short(s.scoped)}.{f.name}: {what} are not allowed in the stack's own types: "
+                         "write string<N> or a fixed-size array, so messages stay fixed-size")
+                if is_ros(f.type):
+                    fail(s.file, f.line, f"{short(s.scoped)}.{f.name}: the stack's own types do not hold ROS types")
+            elif f.type in p.structs and not is_ros(f.type) or f.type in p.enums:
+                fail(s.file, f.line, f"{short(s.scoped)}.{f.name}: a ROS message holds only primitives, strings and "
+                     "ROS messages")
+
+
+# ---------------------------------------------------------------------------
+# helpers shared by the emitters
 
 def camel(enum_value, prefix):
     v = enum_value[len(prefix):] if prefix else enum_value
@@ -331,16 +497,25 @@ def common_prefix(values):
 
 
 def is_topic(s: Struct):
+    if is_ros(s.scoped):
+        return True
     return bool(s.fields) and s.fields[0].name == "header" and short(s.fields[0].type) == "MessageHeader"
+
+
+def is_stamped(s: Struct):
+    """Writer::write stamps its MessageHeader (the stack's own topic types)."""
+    return is_topic(s) and not is_ros(s.scoped)
 
 
 def cpp_type(p: Parser, f: Field):
     if f.type == "string":
-        base = f"String<{f.bound}>"
+        base = f"String<{f.bound}>" if f.bound else "std::string"
     elif f.type in PRIMITIVES:
         base = PRIMITIVES[f.type][0]
     else:
-        base = short(f.type)
+        base = cpp_ref(f.type)
+    if f.seq:
+        base = f"std::vector<{base}>"
     for d in reversed(f.dims):
         base = f"std::array<{base}, {d}>"
     return base
@@ -358,44 +533,111 @@ def dependencies(p: Parser, scoped, seen=None):
     return seen
 
 
-def idl_field_type(f: Field):
+def module_of(scoped):
+    return scoped.split("::")[:-1]
+
+
+def idl_field_type(f: Field, module):
     if f.type == "string":
-        return f"string<{f.bound}>"
-    return f.type if f.type in PRIMITIVES else short(f.type)
+        base = f"string<{f.bound}>" if f.bound else "string"
+    elif f.type in PRIMITIVES:
+        base = f.type
+    else:
+        base = short(f.type) if module_of(f.type) == module else f.type
+    return f"sequence<{base}>" if f.seq else base
 
 
 def schema_text(p: Parser, scoped):
-    """A self-contained IDL text for one topic type (the MCAP omgidl schema)."""
+    """A self-contained IDL text for one topic type (the MCAP omgidl schema).
+
+    The stack's own: module chassis with the constants of the type's file and
+    the enums and structs it uses. A ROS type: each module it draws on, with
+    the constants of the messages it uses."""
     deps = dependencies(p, scoped)
-    used_consts = [c for c in p.consts.values() if c.file == p.structs[scoped].file]
     out = []
-    module = scoped.split("::")[:-1]
-    for m in module:
-        out.append(f"module {m} {{")
-    for c in used_consts:
-        # Decimal: Foxglove's omgidl parser (what Studio reads schemas with)
-        # rejects hexadecimal literals.
-        value = str(int(c.value, 0)) if c.type not in ("float", "double") else c.value
-        out.append(f"  const {c.type} {short(c.scoped)} = {value};")
-    for d in deps:
-        if d in p.enums:
-            out.append(f"  enum {short(d)} {{ " + ", ".join(p.enums[d].values) + " };")
-        else:
+    if not is_ros(scoped):
+        used_consts = [c for c in p.consts.values() if c.file == p.structs[scoped].file]
+        groups = [(module_of(scoped), deps)]
+    else:
+        used_consts = []
+        groups = []
+        for d in deps:
+            if groups and groups[-1][0] == module_of(d):
+                groups[-1][1].append(d)
+            else:
+                groups.append((module_of(d), [d]))
+    for module, names in groups:
+        out.append(" ".join(f"module {m} {{" for m in module))
+        for c in used_consts:
+            # Decimal: Foxglove's omgidl parser (what Studio reads schemas with)
+            # rejects hexadecimal literals.
+            out.append(f"  const {c.type} {short(c.scoped)} = {idl_literal(c)};")
+        for d in names:
+            if d in p.enums:
+                out.append(f"  enum {short(d)} {{ " + ", ".join(p.enums[d].values) + " };")
+                continue
+            consts = [c for c in p.consts.values() if ros_constants_owner(c.scoped) == d]
+            if consts:
+                out.append(f"  module {cpp_name(d)}{ROS_CONSTANTS_SUFFIX} {{")
+                for c in consts:
+                    out.append(f"    const {c.type} {short(c.scoped)} = {idl_literal(c)};")
+                out.append("  };")
             out.append("  @final")
             out.append(f"  struct {short(d)} {{")
             for f in p.structs[d].fields:
                 dims = "".join(f"[{n}]" for n in f.dims)
-                out.append(f"    {idl_field_type(f)} {f.name}{dims};")
+                default = f"@default(value={f.default}) " if f.default else ""
+                out.append(f"    {default}{idl_field_type(f, module)} {f.name}{dims};")
             out.append("  };")
-    for _ in module:
-        out.append("};")
+        out.append(" ".join("};" for _ in module))
     return "\n".join(out) + "\n"
 
 
-def check_single_module(p: Parser):
-    mods = {s.rsplit("::", 1)[0] if "::" in s else "" for s in p.order}
-    if mods != {"chassis"}:
-        raise IdlError(f"every definition must be in module chassis (found modules: {sorted(mods)})")
+def idl_literal(c: Const):
+    return str(int(c.value, 0)) if c.type not in ("float", "double") else c.value
+
+
+def msg_definition(p: Parser, scoped):
+    """One message's .msg text: constants, then one line per field."""
+    lines = []
+    for c in p.consts.values():
+        if ros_constants_owner(c.scoped) == scoped:
+            lines.append(f"{ROS_PRIMITIVES[c.type]} {short(c.scoped)}={idl_literal(c)}")
+    for f in p.structs[scoped].fields:
+        if f.type == "string":
+            t = f"string<={f.bound}" if f.bound else "string"
+        elif f.type in PRIMITIVES:
+            t = ROS_PRIMITIVES[f.type]
+        else:
+            t = msg_type_name(f.type)
+        if f.seq:
+            t += "[]"
+        for d in f.dims:
+            t += f"[{d}]"
+        lines.append(f"{t} {f.name}" + (f" {f.default}" if f.default else ""))
+    return "\n".join(lines) + "\n"
+
+
+def ros2msg_text(p: Parser, scoped):
+    """The `ros2msg` schema of a ROS type, as rosbag2 writes it into MCAP: its
+    own definition, then each message it uses, depth first, after a line of
+    80 '=' and `MSG: pkg/Name` (the name as the field types spell it)."""
+    out = [msg_definition(p, scoped)]
+    seen = {scoped}
+
+    def walk(name):
+        for f in p.structs[name].fields:
+            if f.type in p.structs and f.type not in seen:
+                seen.add(f.type)
+                out.append("=" * 80 + f"\nMSG: {msg_type_name(f.type)}\n" + msg_definition(p, f.type))
+                walk(f.type)
+    walk(scoped)
+    return "".join(out)
+
+
+def msg_type_name(scoped):
+    """pkg/Name: how a .msg field names a message type."""
+    return f"{scoped.split('::')[0]}/{cpp_name(scoped)}"
 
 
 # ---------------------------------------------------------------------------
@@ -405,21 +647,37 @@ HEADER = "// Generated by tools/idlgen.py from idl/*.idl. Do not edit.\n"
 
 
 def emit_types(p: Parser):
-    o = [HEADER, "#pragma once\n", "#include <array>", "#include <cstdint>", "#include <string_view>\n",
-         '#include "chassis/msg/support.hpp"\n', "namespace chassis::msg {\n"]
+    o = [HEADER, "#pragma once\n", "#include <array>", "#include <cstdint>", "#include <string>",
+         "#include <string_view>", "#include <vector>\n", '#include "chassis/msg/support.hpp"\n',
+         "namespace chassis::msg {\n"]
     topics = [s for s in p.structs.values() if is_topic(s)]
     o.append("// One id per topic type, for the vendor glue's tables.")
     o.append("enum class TypeId : std::uint16_t {")
     for s in topics:
-        o.append(f"  {short(s.scoped)},")
+        o.append(f"  {id_name(s.scoped)},")
     o.append("};")
     o.append(f"inline constexpr std::size_t kTopicTypeCount = {len(topics)};\n")
+    namespace = ""
+
+    def enter(ns):
+        nonlocal namespace
+        if ns != namespace:
+            if namespace:
+                o.append(f"\n}}  // namespace {namespace}")
+            if ns:
+                o.append(f"\nnamespace {ns} {{")
+            namespace = ns
+
     for name in p.order:
         if name in p.consts:
+            if ros_constants_owner(name) is not None:
+                continue  # a static member of its struct
             c = p.consts[name]
+            enter(cpp_namespace(name))
             o.append(f"inline constexpr {PRIMITIVES[c.type][0]} {short(name)} = {c.value};")
         elif name in p.enums:
             e = p.enums[name]
+            enter(cpp_namespace(name))
             pre = common_prefix(e.values)
             o.append(f"\nenum class {short(name)} : std::int32_t {{")
             for k, v in enumerate(e.values):
@@ -435,43 +693,56 @@ def emit_types(p: Parser):
             o.append("}")
         else:
             s = p.structs[name]
-            o.append(f"\nstruct {short(name)} {{")
+            n = cpp_name(name)
+            enter(cpp_namespace(name))
+            o.append(f"\nstruct {n} {{")
+            for c in p.consts.values():
+                if ros_constants_owner(c.scoped) == name:
+                    o.append(f"  static constexpr {PRIMITIVES[c.type][0]} {short(c.scoped)} = {c.value};")
             for f in s.fields:
-                o.append(f"  {cpp_type(p, f)} {f.name}{{}};")
-            o.append(f"  friend bool operator==(const {short(name)}&, const {short(name)}&) = default;")
+                o.append(f"  {cpp_type(p, f)} {f.name}{{{f.default}}};")
+            o.append(f"  friend bool operator==(const {n}&, const {n}&) = default;")
             o.append("};")
+    enter("")
     # traits and visitors after all types are complete
     o.append("")
     for name in p.order:
         if name not in p.structs:
             continue
         s = p.structs[name]
-        n = short(name)
+        n = cpp_ref(name)
         o.append(f"template <>\nstruct TypeTraits<{n}> {{")
         o.append(f'  static constexpr std::string_view name = "{name}";')
         o.append(f"  static constexpr bool is_topic = {'true' if is_topic(s) else 'false'};")
         if is_topic(s):
-            o.append(f"  static constexpr TypeId id = TypeId::{n};")
+            ros = is_ros(name)
+            o.append(f"  static constexpr TypeId id = TypeId::{id_name(name)};")
+            o.append(f"  static constexpr bool stamped = {'true' if is_stamped(s) else 'false'};  // Writer::write stamps header")
             o.append(f'  static constexpr std::string_view idl = R"idl({schema_text(p, name)})idl";')
+            o.append(f'  static constexpr std::string_view ros_name = "{ros_name(name) if ros else ""}";')
+            o.append(f'  static constexpr std::string_view ros2msg = R"msg({ros2msg_text(p, name) if ros else ""})msg";')
         o.append("};")
         for const in ("", "const "):
             o.append(f"template <class Visitor>\nvoid visit_fields({const}{n}& m, Visitor&& v) {{")
             for f in s.fields:
                 o.append(f'  v("{f.name}", m.{f.name});')
             o.append("}")
-    o.append("\n// Name and schema by id, for code that handles any topic type.")
-    o.append("struct TypeInfo {\n  TypeId id;\n  std::string_view name;\n  std::string_view idl;\n};")
+    o.append("\n// Name and schemas by id, for code that handles any topic type. ROS types")
+    o.append("// carry their ROS name (pkg/msg/Name) and .msg definitions; the stack's own")
+    o.append("// have them empty.")
+    o.append("struct TypeInfo {\n  TypeId id;\n  std::string_view name;\n  std::string_view idl;\n"
+             "  std::string_view ros_name;\n  std::string_view ros2msg;\n};")
     o.append("inline constexpr std::array<TypeInfo, kTopicTypeCount> kTopicTypes{{")
     for s in topics:
-        n = short(s.scoped)
-        o.append(f"    {{TypeId::{n}, TypeTraits<{n}>::name, TypeTraits<{n}>::idl}},")
+        n = cpp_ref(s.scoped)
+        o.append(f"    {{TypeId::{id_name(s.scoped)}, TypeTraits<{n}>::name, TypeTraits<{n}>::idl, "
+                 f"TypeTraits<{n}>::ros_name, TypeTraits<{n}>::ros2msg}},")
     o.append("}};")
     o.append("\n// Calls f.template operator()<T>() with the type `id` names.")
     o.append("template <class F>\nconstexpr void visit_topic_type(TypeId id, F&& f) {")
     o.append("  switch (id) {")
     for s in topics:
-        n = short(s.scoped)
-        o.append(f"    case TypeId::{n}: f.template operator()<{n}>(); return;")
+        o.append(f"    case TypeId::{id_name(s.scoped)}: f.template operator()<{cpp_ref(s.scoped)}>(); return;")
     o.append("  }")
     o.append("}")
     o.append("\n}  // namespace chassis::msg")
@@ -483,9 +754,12 @@ class Vendor:
     """What differs between the two vendors' glue; emit_glue writes the rest.
 
     fastddsgen makes C++ classes (`::chassis::X`, fields read and written
-    through accessors `x()`, strings as std::string); idlc makes C structs
-    (`chassis_X`, plain members, bounded strings as char arrays, topic
-    descriptors `chassis_X_desc`)."""
+    through accessors `x()`, strings as std::string, sequences as std::vector);
+    idlc makes C structs (`chassis_X`, plain members, bounded strings as char
+    arrays, unbounded ones as char*, sequences as {_maximum, _length, _buffer,
+    _release}, topic descriptors `chassis_X_desc`). A Cyclone sample of a type
+    with such members owns them (dds_alloc, dds_string_dup): the backend frees
+    its contents with dds_sample_free once written or read (TypeOps::dynamic)."""
     name: str             # the CLI verb, and the glue's namespace chassis::dds::<name>
     comment: str          # the generated file's second line
     includes: Callable[[str], list[str]]   # IDL file's base name -> the headers the vendor made of it
@@ -494,7 +768,37 @@ class Vendor:
     accessor: str         # how a vendor field is named: "{}()" or "{}"
     string_to: str        # statement: neutral String<N> `{s}` into vendor `{t}` (bound {n})
     string_from: str      # statement: vendor `{s}` into neutral String<N> `{t}` (bound {n})
-    table_entry: Callable[[str, str], list[str]]  # (neutral name, vendor type) -> one TypeOps entry
+    ustring_to: str       # the same for an unbounded string (std::string)
+    ustring_from: str
+    sequence_to: Callable[[str, str, Callable[[str, str], str]], list[str]]    # (src, dst, element) -> lines
+    sequence_from: Callable[[str, str, Callable[[str, str], str]], list[str]]
+    table_entry: Callable[[str, str, bool], list[str]]  # (neutral name, vendor type, dynamic) -> one TypeOps entry
+
+
+def fast_sequence(to_vendor):
+    fn = "to_vendor" if to_vendor else "from_vendor"
+
+    def lines(s, t, element):
+        if element("a", "b") == "b = a;":  # primitives and strings: the same std::vector
+            return [f"{t} = {s};"]
+        return [f"{t}.resize({s}.size());",
+                f"for (std::size_t k = 0; k < {s}.size(); ++k) {fn}({s}[k], {t}[k]);"]
+    return lines
+
+
+def cyclone_sequence_to(s, t, element):
+    return ["{",
+            f"  const std::size_t n = {s}.size();",
+            f"  {t}._maximum = {t}._length = static_cast<std::uint32_t>(n);",
+            f"  {t}._release = n > 0;",
+            f"  {t}._buffer = n > 0 ? static_cast<decltype({t}._buffer)>(dds_alloc(n * sizeof(*{t}._buffer))) : nullptr;",
+            f"  for (std::size_t k = 0; k < n; ++k) {element(f'{s}[k]', f'{t}._buffer[k]')}",
+            "}"]
+
+
+def cyclone_sequence_from(s, t, element):
+    return [f"{t}.resize({s}._length);",
+            f"for (std::size_t k = 0; k < {s}._length; ++k) {element(f'{s}._buffer[k]', f'{t}[k]')}"]
 
 
 FASTDDS = Vendor(
@@ -506,7 +810,11 @@ FASTDDS = Vendor(
     accessor="{}()",
     string_to="{t} = {s}.c_str();",
     string_from="{t} = std::string_view({s}.c_str(), {s}.size());",
-    table_entry=lambda n, v: [
+    ustring_to="{t} = {s};",
+    ustring_from="{t} = {s};",
+    sequence_to=fast_sequence(True),
+    sequence_from=fast_sequence(False),
+    table_entry=lambda n, v, dynamic: [
         f"      {{[]() -> eprosima::fastdds::dds::TopicDataType* {{ return new {v}PubSubType(); }},",
         f"       []() -> void* {{ return new {v}(); }},",
         f"       [](void* s) {{ delete static_cast<{v}*>(s); }},",
@@ -524,10 +832,15 @@ CYCLONE = Vendor(
     accessor="{}",
     string_to="std::memcpy({t}, {s}.c_str(), {s}.size() + 1);",
     string_from="{t} = std::string_view({s}, ::strnlen({s}, {n}));",
-    table_entry=lambda n, v: [
+    ustring_to="{t} = dds_string_dup({s}.c_str());",
+    ustring_from="{t} = {s} != nullptr ? {s} : \"\";",
+    sequence_to=cyclone_sequence_to,
+    sequence_from=cyclone_sequence_from,
+    table_entry=lambda n, v, dynamic: [
         f"      {{&{v}_desc, sizeof({v}),",
         f"       [](const void* n, void* v) {{ to_vendor(*static_cast<const msg::{n}*>(n), *static_cast<{v}*>(v)); }},",
-        f"       [](const void* v, void* n) {{ from_vendor(*static_cast<const {v}*>(v), *static_cast<msg::{n}*>(n)); }}}},",
+        f"       [](const void* v, void* n) {{ from_vendor(*static_cast<const {v}*>(v), *static_cast<msg::{n}*>(n)); }}"
+        + (", true}," if dynamic else "},"),
     ],
 )
 
@@ -544,13 +857,13 @@ def emit_glue(p: Parser, headers, v: Vendor):
     # forward declarations so nested structs convert in any order
     for name in p.order:
         if name in p.structs:
-            n, vt = short(name), v.vendor_type(name)
+            n, vt = cpp_ref(name), v.vendor_type(name)
             o.append(f"void to_vendor(const msg::{n}& in, {vt}& out);")
             o.append(f"void from_vendor(const {vt}& in, msg::{n}& out);")
     for name in p.order:
         if name not in p.structs:
             continue
-        n, vt = short(name), v.vendor_type(name)
+        n, vt = cpp_ref(name), v.vendor_type(name)
         to, fr = [], []
         for f in p.structs[name].fields:
             vf = v.accessor.format(f.name)
@@ -567,7 +880,7 @@ def emit_glue(p: Parser, headers, v: Vendor):
     o.append("  static const TypeOps table[] = {")
     for s in p.structs.values():
         if is_topic(s):
-            o += v.table_entry(short(s.scoped), v.vendor_type(s.scoped))
+            o += v.table_entry(cpp_ref(s.scoped), v.vendor_type(s.scoped), is_dynamic(p, s.scoped))
     o.append("  };")
     o.append("  return table[static_cast<std::size_t>(id)];")
     o.append("}\n")
@@ -576,24 +889,28 @@ def emit_glue(p: Parser, headers, v: Vendor):
 
 
 def convert_lines(p: Parser, v: Vendor, f: Field, src, dst, to_vendor: bool):
-    """C++ statements that copy one field, arrays element by element."""
+    """C++ statements that copy one field: arrays element by element,
+    sequences through the vendor's sequence type."""
+    def element(s, t):
+        if f.type == "string" and f.bound:
+            return (v.string_to if to_vendor else v.string_from).format(s=s, t=t, n=f.bound)
+        if f.type == "string":
+            return (v.ustring_to if to_vendor else v.ustring_from).format(s=s, t=t)
+        if f.type in p.structs:
+            return f"{'to_vendor' if to_vendor else 'from_vendor'}({s}, {t});"
+        if f.type in p.enums:
+            target = v.vendor_type(f.type) if to_vendor else f"msg::{cpp_ref(f.type)}"
+            return f"{t} = static_cast<{target}>({s});"
+        return f"{t} = {s};"
+
+    if f.seq:
+        return (v.sequence_to if to_vendor else v.sequence_from)(src, dst, element)
     lines = []
     idx = ""
     for k, d in enumerate(f.dims):
         lines.append("  " * k + f"for (std::size_t i{k} = 0; i{k} < {d}; ++i{k}) {{")
         idx += f"[i{k}]"
-    ind = "  " * len(f.dims)
-    s, t = src + idx, dst + idx
-    if f.type == "string":
-        stmt = (v.string_to if to_vendor else v.string_from).format(s=s, t=t, n=f.bound)
-    elif f.type in p.structs:
-        stmt = f"{'to_vendor' if to_vendor else 'from_vendor'}({s}, {t});"
-    elif f.type in p.enums:
-        target = v.vendor_type(f.type) if to_vendor else f"msg::{short(f.type)}"
-        stmt = f"{t} = static_cast<{target}>({s});"
-    else:
-        stmt = f"{t} = {s};"
-    lines.append(ind + stmt)
+    lines.append("  " * len(f.dims) + element(src + idx, dst + idx))
     for k in reversed(range(len(f.dims))):
         lines.append("  " * k + "}")
     return lines
@@ -610,7 +927,7 @@ def main():
     try:
         for f in a.idl:
             p.parse_file(f, a.includes)
-        check_single_module(p)
+        check_modules(p)
     except IdlError as e:
         print(f"idlgen: {e}", file=sys.stderr)
         return 1
@@ -620,7 +937,7 @@ def main():
     elif a.what in VENDORS:
         text = emit_glue(p, headers, VENDORS[a.what])
     else:
-        text = "\n".join(short(s.scoped) for s in p.structs.values() if is_topic(s)) + "\n"
+        text = "\n".join(id_name(s.scoped) for s in p.structs.values() if is_topic(s)) + "\n"
     if a.out:
         tmp = a.out + ".tmp"
         with open(tmp, "w", encoding="utf-8") as f:

@@ -22,7 +22,8 @@ endforeach()
 add_custom_command(
   OUTPUT ${fast_out}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${gen}/fastdds ${gen}/fastdds-tmp
-  COMMAND ${FASTDDSGEN} -replace -d ${gen}/fastdds -t ${gen}/fastdds-tmp -I ${PROJECT_SOURCE_DIR}/idl ${CHASSIS_IDL_FILES}
+  COMMAND ${FASTDDSGEN} -replace -d ${gen}/fastdds -t ${gen}/fastdds-tmp -I ${PROJECT_SOURCE_DIR}/idl
+          -I ${PROJECT_SOURCE_DIR}/idl/ros ${CHASSIS_IDL_FILES}
   DEPENDS ${CHASSIS_IDL_FILES}
   COMMENT "fastddsgen: Fast DDS type support from idl/"
   VERBATIM)
@@ -30,7 +31,8 @@ add_custom_command(
 # idlc with final extensibility (XCDR1), matching Fast DDS 2.9.
 set(idlc_cmds)
 foreach(idl ${CHASSIS_IDL_FILES})
-  list(APPEND idlc_cmds COMMAND ${IDLC} -x final -I ${PROJECT_SOURCE_DIR}/idl -o ${gen}/cyclone ${idl})
+  list(APPEND idlc_cmds COMMAND ${IDLC} -x final -I ${PROJECT_SOURCE_DIR}/idl -I ${PROJECT_SOURCE_DIR}/idl/ros
+       -o ${gen}/cyclone ${idl})
 endforeach()
 add_custom_command(
   OUTPUT ${cyc_out}
@@ -66,7 +68,8 @@ add_library(chassis_dds STATIC
   src/dds.cpp
   src/fastdds/backend.cpp
   src/cyclone/backend.cpp
-  src/cyclone/raw_sertype.cpp)
+  src/cyclone/raw_sertype.cpp
+  src/ros_names.cpp)
 add_library(chassis::dds ALIAS chassis_dds)
 target_include_directories(chassis_dds PUBLIC include PRIVATE src)
 target_link_libraries(chassis_dds

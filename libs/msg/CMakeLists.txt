@@ -10,6 +10,14 @@ set(CHASSIS_IDL_FILES
   ${PROJECT_SOURCE_DIR}/idl/system.idl
   ${PROJECT_SOURCE_DIR}/idl/recorder.idl
   ${PROJECT_SOURCE_DIR}/idl/health.idl
+  # ROS 2 messages under their DDS names (idl/ros/builtin_interfaces.idl)
+  ${PROJECT_SOURCE_DIR}/idl/ros/builtin_interfaces.idl
+  ${PROJECT_SOURCE_DIR}/idl/ros/std_msgs.idl
+  ${PROJECT_SOURCE_DIR}/idl/ros/geometry_msgs.idl
+  ${PROJECT_SOURCE_DIR}/idl/ros/nav_msgs.idl
+  ${PROJECT_SOURCE_DIR}/idl/ros/sensor_msgs.idl
+  ${PROJECT_SOURCE_DIR}/idl/ros/tf2_msgs.idl
+  ${PROJECT_SOURCE_DIR}/idl/ros/diagnostic_msgs.idl
   CACHE INTERNAL "The project's IDL files")
 set(CHASSIS_IDLGEN ${PROJECT_SOURCE_DIR}/tools/idlgen.py CACHE INTERNAL "")
 

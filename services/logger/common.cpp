@@ -1,6 +1,8 @@
 #include "common.hpp"
 
 #include <cstdio>
+
+#include "chassis/dds/ros_names.hpp"
 #include <ctime>
 #include <stdexcept>
 
@@ -79,6 +81,36 @@ std::int64_t to_int(const mcap::KeyValues& m, std::string_view key, std::int64_t
 }
 
 }  // namespace
+
+std::string ros2_qos_profiles(const dds::Qos& q) {
+  // rmw enums: reliability 1 reliable, 2 best effort; durability 1
+  // transient local, 2 volatile; liveliness 1 automatic. A zero duration
+  // (not set) is rmw's infinite, {2147483647, 4294967295}.
+  auto duration = [](std::chrono::nanoseconds d) {
+    if (d.count() <= 0) return std::string("\n    sec: 2147483647\n    nsec: 4294967295");
+    return "\n    sec: " + std::to_string(d.count() / 1'000'000'000) + "\n    nsec: " + std::to_string(d.count() % 1'000'000'000);
+  };
+  return "- history: 3\n  depth: 0\n  reliability: " +
+         std::string(q.reliability == dds::Reliability::Reliable ? "1" : "2") +
+         "\n  durability: " + std::string(q.durability == dds::Durability::TransientLocal ? "1" : "2") +
+         "\n  deadline:" + duration(q.deadline) + "\n  lifespan:" + duration({}) +
+         "\n  liveliness: 1\n  liveliness_lease_duration:" + duration(q.liveliness_lease) +
+         "\n  avoid_ros_namespace_conventions: false\n";
+}
+
+std::string recorded_topic_name(std::string_view dds_topic, bool ros_type) {
+  if (ros_type) {
+    if (auto ros = dds::dds_topic_to_ros(dds_topic)) return *ros;
+  }
+  return std::string(dds_topic);
+}
+
+std::string dds_topic_of_recorded(std::string_view recorded_topic, bool ros_type) {
+  if (ros_type && !recorded_topic.empty() && recorded_topic[0] == '/') {
+    return std::string(dds::kRosTopicPrefix) + std::string(recorded_topic);
+  }
+  return std::string(recorded_topic);
+}
 
 std::optional<dds::Qos> qos_from_metadata(const mcap::KeyValues& m) {
   const auto rel = m.find(std::string(kMetaReliability));

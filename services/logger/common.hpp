@@ -36,7 +36,22 @@ inline constexpr std::string_view kMetaLiveliness = "dds.liveliness_lease_ns";  
 inline constexpr std::string_view kMetaPartition = "dds.partition";
 inline constexpr std::string_view kMetaQos = "dds.qos";                   // human-readable summary
 
+// MCAP's ros2 profile: the channel of a ROS topic carries its writers' QoS
+// as rosbag2 writes it (a YAML list of rmw QoS profiles).
+inline constexpr std::string_view kMetaRosQos = "offered_qos_profiles";
+
 void qos_to_metadata(const dds::Qos& q, mcap::KeyValues& out);
+// The offered_qos_profiles text for one writer's QoS. History depth is not
+// announced by discovery, so history is "unknown" (3) with depth 0, as
+// rosbag2 records a discovered writer.
+std::string ros2_qos_profiles(const dds::Qos& q);
+
+// How a topic is named in a recording: a ROS topic (a ROS type on "rt/...")
+// by its ROS name ("/odom"), as rosbag2 and Foxglove name it; everything
+// else by its DDS name.
+std::string recorded_topic_name(std::string_view dds_topic, bool ros_type);
+// The inverse, for replay.
+std::string dds_topic_of_recorded(std::string_view recorded_topic, bool ros_type);
 // Throws std::runtime_error naming the key for a value it cannot read;
 // nullopt when the channel carries no QoS at all (a file from another tool).
 std::optional<dds::Qos> qos_from_metadata(const mcap::KeyValues& m);

@@ -25,8 +25,61 @@ std::string csv_quote(std::string_view s) {
   return out + "\"";
 }
 
+// A leaf value as text: numbers at full precision, booleans 1/0.
+template <class T>
+std::string leaf_text(const T& v) {
+  char b[40];
+  if constexpr (std::is_same_v<T, bool>) {
+    return v ? "1" : "0";
+  } else if constexpr (std::is_enum_v<T>) {
+    return std::to_string(static_cast<std::int64_t>(v));
+  } else if constexpr (std::is_same_v<T, double>) {
+    std::snprintf(b, sizeof b, "%.17g", v);
+    return b;
+  } else if constexpr (std::is_same_v<T, float>) {
+    std::snprintf(b, sizeof b, "%.9g", static_cast<double>(v));
+    return b;
+  } else {
+    return std::to_string(+v);
+  }
+}
+
+// A value of any kind on one line, for a sequence's cell: strings in double
+// quotes, arrays and sequences in [ ], structs as {name=value ...}.
+template <class T>
+void inline_text(std::string& out, const T& v) {
+  if constexpr (msg::is_string_v<T>) {
+    out += '"';
+    out += std::string_view(v);
+    out += '"';
+  } else if constexpr (msg::is_array_v<T> || msg::is_sequence_v<T>) {
+    out += '[';
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (i > 0) out += ' ';
+      const typename T::value_type e = v[i];  // std::vector<bool> has no element references
+      inline_text(out, e);
+    }
+    out += ']';
+  } else if constexpr (std::is_class_v<T>) {
+    out += '{';
+    bool first = true;
+    msg::visit_fields(v, [&](std::string_view name, const auto& f) {
+      out += first ? "" : " ";
+      first = false;
+      out += name;
+      out += '=';
+      inline_text(out, f);
+    });
+    out += '}';
+  } else {
+    out += leaf_text(v);
+  }
+}
+
 // One CSV cell per leaf field, in declaration order; `header` mode writes
-// the field paths instead (header.stamp_ns, speed_radps[2], ...).
+// the field paths instead (header.stamp_ns, speed_radps[2], ...). A
+// sequence (ROS types), whose length varies from message to message, is
+// one cell holding all its elements (inline_text).
 struct Cells {
   std::string& out;
   bool header;
@@ -40,28 +93,21 @@ struct Cells {
   void cell(const std::string& path, const T& v) {
     if constexpr (msg::is_array_v<T>) {
       for (std::size_t i = 0; i < v.size(); ++i) cell(path + "[" + std::to_string(i) + "]", v[i]);
-    } else if constexpr (std::is_class_v<T> && !msg::is_string_v<T>) {
+    } else if constexpr (std::is_class_v<T> && !msg::is_string_v<T> && !msg::is_sequence_v<T>) {
       Cells inner{out, header, path + "."};
       msg::visit_fields(v, inner);
     } else if (header) {
       out += "," + path;
     } else {
       out += ',';
-      char b[40];
-      if constexpr (std::is_same_v<T, bool>) {
-        out += v ? "1" : "0";
-      } else if constexpr (std::is_enum_v<T>) {
-        out += std::to_string(static_cast<std::int64_t>(v));
-      } else if constexpr (std::is_same_v<T, double>) {
-        std::snprintf(b, sizeof b, "%.17g", v);
-        out += b;
-      } else if constexpr (std::is_same_v<T, float>) {
-        std::snprintf(b, sizeof b, "%.9g", static_cast<double>(v));
-        out += b;
-      } else if constexpr (std::is_integral_v<T>) {
-        out += std::to_string(+v);
-      } else if constexpr (msg::is_string_v<T>) {
-        out += csv_quote(v.view());
+      if constexpr (msg::is_string_v<T>) {
+        out += csv_quote(std::string_view(v));
+      } else if constexpr (msg::is_sequence_v<T>) {
+        std::string text;
+        inline_text(text, v);
+        out += csv_quote(text);
+      } else {
+        out += leaf_text(v);
       }
     }
   }
@@ -169,11 +215,17 @@ std::vector<std::string> export_csv(const std::string& file, const TopicFilter& 
       throw std::runtime_error(file + ": channel " + std::to_string(id) + " ('" + ch.topic + "') refers to schema " +
                                std::to_string(ch.schema_id) + ", which the file does not contain");
     }
+    // A schema as the recorder writes it: omgidl under the DDS type name, or
+    // (ROS types) ros2msg under the ROS name.
     const msg::TypeInfo* known = nullptr;
+    bool same_schema = false;
     for (const auto& t : msg::kTopicTypes) {
-      if (t.name == s->second.name) known = &t;
+      if (s->second.encoding == "ros2msg" ? t.ros_name == s->second.name : t.name == s->second.name) {
+        known = &t;
+        same_schema = (s->second.encoding == "ros2msg" ? t.ros2msg : t.idl) == s->second.data;
+      }
     }
-    if (known == nullptr || known->idl != s->second.data) {
+    if (known == nullptr || !same_schema) {
       throw std::runtime_error(file + ": '" + ch.topic + "' is of type " + s->second.name +
                                (known == nullptr ? ", which this build does not know"
                                                  : ", whose schema in the file differs from this build's idl/") +

@@ -307,19 +307,28 @@ std::uint16_t Recorder::channel_for(std::uint32_t topic) {
     sequence_.resize(topic + 1, 0);
   }
   // The IDL text where this build knows the type; a type it does not know
-  // is recorded all the same, as a channel without a schema.
+  // is recorded all the same, as a channel without a schema. ROS types as
+  // rosbag2 records them: a ros2msg schema (.msg definitions) named
+  // pkg/msg/Name, the topic by its ROS name, the writers' QoS as
+  // offered_qos_profiles.
   std::uint16_t schema = 0;
+  bool ros = false;
   for (const auto& t : msg::kTopicTypes) {
     if (t.name != info.type_name) continue;
+    ros = !t.ros_name.empty();
     auto it = schemas_.find(info.type_name);
-    if (it == schemas_.end()) it = schemas_.emplace(info.type_name, file_->add_schema(t.name, "omgidl", t.idl)).first;
+    if (it == schemas_.end()) {
+      const auto id = ros ? file_->add_schema(t.ros_name, "ros2msg", t.ros2msg) : file_->add_schema(t.name, "omgidl", t.idl);
+      it = schemas_.emplace(info.type_name, id).first;
+    }
     schema = it->second;
   }
   mcap::KeyValues meta;
   meta[std::string(kMetaTypeName)] = info.type_name;
   meta[std::string(kMetaPartition)] = info.partition;
   qos_to_metadata(info.writer_qos, meta);
-  channels_[topic] = file_->add_channel(schema, info.topic, "cdr", meta);
+  if (ros) meta[std::string(kMetaRosQos)] = ros2_qos_profiles(info.writer_qos);
+  channels_[topic] = file_->add_channel(schema, recorded_topic_name(info.topic, ros), "cdr", meta);
   return channels_[topic];
 }
 

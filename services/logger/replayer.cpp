@@ -97,6 +97,9 @@ Replayer::Replayer(dds::Participant& p, ReplayOptions o, std::function<bool()> s
         type = it->second;
       } else if (auto sc = s.reader->schemas().find(ch.schema_id); sc != s.reader->schemas().end()) {
         type = sc->second.name;
+        for (const auto& t : msg::kTopicTypes) {
+          if (sc->second.encoding == "ros2msg" && t.ros_name == type) type = t.name;  // pkg/msg/Name -> its DDS name
+        }
       } else {
         log::warn("%s: channel %u ('%s') names no type (no %s metadata, no schema): not replayed", f.c_str(), id,
                   ch.topic.c_str(), std::string(kMetaTypeName).c_str());
@@ -117,7 +120,11 @@ Replayer::Replayer(dds::Participant& p, ReplayOptions o, std::function<bool()> s
       } catch (const std::exception& e) {
         throw std::runtime_error(f + ": channel '" + ch.topic + "': " + e.what());
       }
-      std::string out_topic = ch.topic;
+      // A ROS topic was recorded under its ROS name ("/odom"): it goes back
+      // on the wire under ROS's DDS name ("rt/odom").
+      bool ros = false;
+      for (const auto& t : msg::kTopicTypes) ros = ros || (t.name == type && !t.ros_name.empty());
+      std::string out_topic = dds_topic_of_recorded(ch.topic, ros);
       if (auto r = o_.remap.find(ch.topic); r != o_.remap.end()) out_topic = r->second;
       const std::string key = out_topic + "\n" + type;
       auto& out = outputs_[key];

@@ -1,11 +1,13 @@
 // logger_traffic: the traffic the logger tests record.
 //
 //   logger_traffic patterns --for-ms T [--rate-hz R] [--expected FILE]
-//       every topic type on test/<Type> (reliable, volatile, depth 64): pattern
-//       samples (type limits, -0.0, denormals, infinities, full-length
-//       strings) at R Hz each; with --expected, one JSON line per sample
+//       every topic type on test/<Type> (ROS types on test/<pkg>/msg/<Name>;
+//       reliable, volatile, depth 64): pattern samples (type limits, -0.0,
+//       denormals, infinities, full-length strings, empty and filled
+//       sequences) at R Hz each; with --expected, one JSON line per sample
 //       published: {"topic", "type", "seq", "value"} with every number as a
-//       string (int64 and -0.0 survive JSON that way).
+//       string (int64 and -0.0 survive JSON that way); seq is null for ROS
+//       types, which have no sequence number.
 //   logger_traffic stack --for-ms T
 //       what the stack's upstream would send the distributor: BodySetpoint at
 //       50 Hz and WheelState at 100 Hz on their real topics, slowly varying.
@@ -83,12 +85,13 @@ struct Json {
     } else if constexpr (std::is_integral_v<T>) {
       out += "\"" + std::to_string(+v) + "\"";
     } else if constexpr (msg::is_string_v<T>) {
-      out += json_string(v.view());
-    } else if constexpr (msg::is_array_v<T>) {
+      out += json_string(std::string_view(v));
+    } else if constexpr (msg::is_array_v<T> || msg::is_sequence_v<T>) {
       out += "[";
       for (std::size_t i = 0; i < v.size(); ++i) {
         if (i > 0) out += ",";
-        value(v[i]);
+        const typename T::value_type e = v[i];  // std::vector<bool> has no element references
+        value(e);
       }
       out += "]";
     } else {
@@ -112,14 +115,21 @@ int patterns(int for_ms, int rate_hz, const std::string& expected_path) {
   std::vector<Any> writers;
   for (const auto& t : msg::kTopicTypes) {
     msg::visit_topic_type(t.id, [&]<class T>() {
-      auto w = std::make_shared<dds::Writer<T>>(p, "test/" + std::string(msg::TypeTraits<T>::name).substr(9),
-                                                dds::Qos::setpoint().with_depth(64));
-      writers.push_back({[w, &expected, name = std::string(t.name)](std::uint64_t seed) {
+      // test/<Type> for the stack's own, test/<pkg>/msg/<Name> for ROS types;
+      // "type" is the name the recording's schema carries.
+      const bool ros = !t.ros_name.empty();
+      const std::string topic = "test/" + std::string(ros ? t.ros_name : t.name.substr(9));
+      const std::string type(ros ? t.ros_name : t.name);
+      auto w = std::make_shared<dds::Writer<T>>(p, topic, dds::Qos::setpoint().with_depth(64));
+      writers.push_back({[w, &expected, topic, type](std::uint64_t seed) {
         T m = cs::testing::pattern<T>(seed);
-        w->write(m);  // stamps the header
+        w->write(m);  // stamps the header of the stack's own types
         if (expected.is_open()) {
-          std::string line = "{\"topic\":" + json_string("test/" + name.substr(9)) + ",\"type\":" + json_string(name) +
-                             ",\"seq\":\"" + std::to_string(m.header.seq) + "\",\"value\":";
+          // ROS types have no sequence number: the reader matches them by value.
+          std::string seq = "null";
+          if constexpr (msg::TypeTraits<T>::stamped) seq = "\"" + std::to_string(m.header.seq) + "\"";
+          std::string line = "{\"topic\":" + json_string(topic) + ",\"type\":" + json_string(type) +
+                             ",\"seq\":" + seq + ",\"value\":";
           Json j{line};
           j.value(m);
           expected << line << "}\n";

@@ -1,16 +1,23 @@
 // Reads a logger recording with the libraries Foxglove Studio itself uses —
 // @mcap/core (indexed and streaming readers), @foxglove/omgidl-parser and
-// @foxglove/omgidl-serialization, @foxglove/wasm-zstd / wasm-lz4 — and checks
+// @foxglove/omgidl-serialization for the stack's own types, @foxglove/rosmsg
+// and @foxglove/rosmsg2-serialization (the ROS 2 deserialiser) for ROS types
+// recorded with ros2msg schemas, @foxglove/wasm-zstd / wasm-lz4 — and checks
 // every message of every channel against the values the publisher wrote.
 //
 //   node decode_recording.mjs RECORDING.mcap EXPECTED.jsonl [--min-per-channel N]
 //
 // EXPECTED.jsonl (tests/integration/logger_traffic.cpp): one line per sample
-// published, {"topic", "type", "seq", "value"}, every number as a string.
+// published, {"topic", "type", "seq", "value"}, every number as a string. A
+// message of the stack's own types is matched to what was published by its
+// header.seq; a ROS type has none (seq null), so its message is matched to
+// one published value on its topic that it equals, each value used once.
 // Exit 0 when everything decodes to the expected values, 1 otherwise.
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
 import { parseIDL } from "@foxglove/omgidl-parser";
 import { MessageReader } from "@foxglove/omgidl-serialization";
+import { parse as parseRosMsg } from "@foxglove/rosmsg";
+import { MessageReader as Ros2MessageReader } from "@foxglove/rosmsg2-serialization";
 import lz4 from "@foxglove/wasm-lz4";
 import zstd from "@foxglove/wasm-zstd";
 import { open, readFile } from "node:fs/promises";
@@ -29,18 +36,35 @@ const decompressHandlers = {
   lz4: (buffer, size) => lz4(buffer, Number(size)),
 };
 
-// Expected values by topic and header.seq.
+// Expected values by topic and header.seq; ROS types' by topic, unmatched ones.
 const expected = new Map();
+const expectedByValue = new Map();
 for (const line of (await readFile(expectedPath, "utf8")).split("\n")) {
   if (!line) continue;
   const e = JSON.parse(line);
-  expected.set(`${e.topic}#${e.seq}`, e);
+  if (e.seq === null) {
+    if (!expectedByValue.has(e.topic)) expectedByValue.set(e.topic, []);
+    expectedByValue.get(e.topic).push(e);
+  } else {
+    expected.set(`${e.topic}#${e.seq}`, e);
+  }
 }
 
-const failures = [];
+let failures = [];
+let quiet = false;
 function fail(what) {
-  if (failures.length < 20) console.error("MISMATCH " + what);
+  if (!quiet && failures.length < 20) console.error("MISMATCH " + what);
   failures.push(what);
+}
+// Runs f, returning the mismatches it found instead of reporting them.
+function mismatches(f) {
+  const [saved, savedQuiet] = [failures, quiet];
+  failures = [];
+  quiet = true;
+  f();
+  const found = failures;
+  [failures, quiet] = [saved, savedQuiet];
+  return found;
 }
 
 // Compares one decoded leaf with the expected text of logger_traffic.
@@ -73,7 +97,12 @@ function compare(path, exp, got, defs, typeName) {
       continue;
     }
     const leaf = (ev, gv, q) => {
-      if (field.isComplex && !defs.get(field.type)?.definitions?.every((d) => d.isConstant)) {
+      if (field.type === "time" || field.type === "duration") {
+        // builtin_interfaces/Time and Duration, which the ROS 2 parser names "time" / "duration".
+        if (!sameLeaf(ev.sec, gv?.sec, "int32") || !sameLeaf(ev.nanosec, gv?.nanosec, "uint32")) {
+          fail(`${q}: expected ${JSON.stringify(ev)}, decoded ${JSON.stringify(gv)} (${field.type})`);
+        }
+      } else if (field.isComplex && !defs.get(field.type)?.definitions?.every((d) => d.isConstant)) {
         compare(q, ev, gv, defs, field.type);
       } else if (!sameLeaf(ev, gv, field.type)) {
         fail(`${q}: expected ${JSON.stringify(ev)}, decoded ${String(gv)} (${field.type})`);
@@ -109,11 +138,19 @@ for (const [id, channel] of reader.channelsById) {
     fail(`channel ${id} (${channel.topic}) has no schema`);
     continue;
   }
-  if (schema.encoding !== "omgidl" || channel.messageEncoding !== "cdr") {
+  if (!["omgidl", "ros2msg"].includes(schema.encoding) || channel.messageEncoding !== "cdr") {
     fail(`channel ${channel.topic}: schema ${schema.encoding}, messages ${channel.messageEncoding}`);
     continue;
   }
   const text = new TextDecoder().decode(schema.data);
+  if (schema.encoding === "ros2msg") {
+    // As Foxglove reads a rosbag2 file: the first definition is the type's own.
+    const parsed = parseRosMsg(text, { ros2: true });
+    const defs = new Map(parsed.map((d, i) => [i === 0 ? schema.name : d.name, d]));
+    if (!channel.metadata.get("offered_qos_profiles")) fail(`channel ${channel.topic}: no offered_qos_profiles`);
+    decoders.set(id, { reader: new Ros2MessageReader(parsed), defs, schemaName: schema.name, ros: true });
+    continue;
+  }
   const parsed = parseIDL(text);
   const defs = new Map(parsed.map((d) => [d.name, d]));
   decoders.set(id, { reader: new MessageReader(schema.name, parsed), defs, schemaName: schema.name });
@@ -126,11 +163,23 @@ for await (const m of reader.readMessages()) {
   if (!d) continue;
   const topic = reader.channelsById.get(m.channelId).topic;
   const value = d.reader.readMessage(m.data);
-  const key = `${topic}#${value.header.seq.toString()}`;
-  const e = expected.get(key);
-  if (!e) {
-    fail(`${key}: recorded but never published`);
-    continue;
+  let key, e;
+  if (d.ros) {
+    key = `${topic}@${m.logTime}`;
+    const candidates = expectedByValue.get(topic) ?? [];
+    const at = candidates.findIndex((c) => mismatches(() => compare(key, c.value, value, d.defs, d.schemaName)).length === 0);
+    if (at < 0) {
+      fail(`${key}: recorded ${JSON.stringify(value, (k, v) => (typeof v === "bigint" ? v.toString() : v)).slice(0, 300)}, which was never published there`);
+      continue;
+    }
+    e = candidates.splice(at, 1)[0];
+  } else {
+    key = `${topic}#${value.header.seq.toString()}`;
+    e = expected.get(key);
+    if (!e) {
+      fail(`${key}: recorded but never published`);
+      continue;
+    }
   }
   if (e.type !== d.schemaName) fail(`${topic}: schema ${d.schemaName}, published as ${e.type}`);
   compare(key, e.value, value, d.defs, d.schemaName);

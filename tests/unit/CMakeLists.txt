@@ -1,4 +1,7 @@
 chassis_test(msg_types_test SOURCES msg_types_test.cpp LIBS chassis::msg)
+# The IDL generator's rules and what it emits for ROS constructs (Python unittest).
+add_test(NAME idlgen_test COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/idlgen_test.py)
+set_tests_properties(idlgen_test PROPERTIES LABELS unit)
 chassis_test(config_test SOURCES config_test.cpp LIBS chassis::config)
 chassis_test(kinematics_test SOURCES kinematics_test.cpp LIBS chassis::kinematics)
 chassis_test(dynamics_test SOURCES dynamics_test.cpp LIBS chassis::kinematics)

@@ -5,6 +5,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -76,6 +77,22 @@ class CallbackGuard {
  private:
   std::mutex mutex_;
   bool alive_ = true;
+};
+
+// One sample of a topic type for a reader's callbacks, constructed as that
+// type: ROS types hold std::string and std::vector, which raw storage of the
+// right size would not be. Empty for raw endpoints.
+class NeutralSample {
+ public:
+  NeutralSample() = default;
+  explicit NeutralSample(std::optional<msg::TypeId> id) {
+    if (id) msg::visit_topic_type(*id, [&]<class T>() { p_ = Ptr(new T(), [](void* v) { delete static_cast<T*>(v); }); });
+  }
+  void* data() { return p_.get(); }
+
+ private:
+  using Ptr = std::unique_ptr<void, void (*)(void*)>;
+  Ptr p_{nullptr, [](void*) {}};
 };
 
 // Vendor-neutral (de)serialisation, implemented with Fast CDR.

@@ -140,7 +140,7 @@ class DomainRegistry {
   }
 };
 
-// Aligned scratch space for one vendor (C) or neutral sample.
+// Aligned, zeroed scratch space for one vendor (C) sample.
 class SampleBuffer {
  public:
   explicit SampleBuffer(std::size_t n = 0) : blocks_((n + sizeof(Block) - 1) / sizeof(Block)) {}
@@ -152,6 +152,13 @@ class SampleBuffer {
   };
   std::vector<Block> blocks_;
 };
+
+// Frees what a C sample's pointers hold and zeroes it, so that the next
+// dds_take allocates afresh (it reallocates non-null pointers).
+void free_contents(const cyclone::TypeOps& ops, void* sample) {
+  dds_sample_free(sample, ops.descriptor, DDS_FREE_CONTENTS);
+  std::memset(sample, 0, ops.size);
+}
 
 class CycloneParticipant;
 
@@ -169,7 +176,9 @@ class CycloneWriter final : public WriterBackend {
     if (ops_ == nullptr) return false;
     std::lock_guard lock(mutex_);
     ops_->to_vendor(sample, vendor_.data());
-    return dds_write(writer_, vendor_.data()) == DDS_RETCODE_OK;
+    const bool ok = dds_write(writer_, vendor_.data()) == DDS_RETCODE_OK;
+    if (ops_->dynamic) free_contents(*ops_, vendor_.data());
+    return ok;
   }
 
   bool write_raw(std::span<const std::uint8_t> cdr) override {
@@ -217,7 +226,7 @@ class CycloneWriter final : public WriterBackend {
 
 class CycloneReader final : public ReaderBackend {
  public:
-  CycloneReader(std::shared_ptr<CycloneParticipant> owner, const cyclone::TypeOps* ops, std::size_t neutral_size,
+  CycloneReader(std::shared_ptr<CycloneParticipant> owner, const cyclone::TypeOps* ops, std::optional<msg::TypeId> id,
                 SampleCallback on_sample, RawCallback on_raw, ReaderEvents events)
       : owner_(std::move(owner)),
         ops_(ops),
@@ -225,7 +234,7 @@ class CycloneReader final : public ReaderBackend {
         on_raw_(std::move(on_raw)),
         events_(std::move(events)),
         vendor_(ops ? ops->size : 0),
-        neutral_(neutral_size) {}
+        neutral_(id) {}
   ~CycloneReader() override {
     guard_.close();
     if (reader_ > 0) dds_delete(reader_);
@@ -246,6 +255,7 @@ class CycloneReader final : public ReaderBackend {
       if (dds_take(reader, ptrs, &si, 1, 1) <= 0) return false;
       if (!si.valid_data) continue;
       ops_->from_vendor(vendor_.data(), sample);
+      if (ops_->dynamic) free_contents(*ops_, vendor_.data());
       if (info != nullptr) *info = to_info(si);
       return true;
     }
@@ -324,7 +334,7 @@ class CycloneReader final : public ReaderBackend {
   RawCallback on_raw_;
   ReaderEvents events_;
   SampleBuffer vendor_;
-  SampleBuffer neutral_;
+  NeutralSample neutral_;
   std::vector<std::uint8_t> raw_bytes_;
   std::mutex mutex_;
   std::atomic<std::int32_t> matched_{0};
@@ -399,9 +409,7 @@ class CycloneParticipant final : public ParticipantBackend {
     const bool raw = type.raw;
     const cyclone::TypeOps* ops = (!raw && type.id) ? &cyclone::type_ops(*type.id) : nullptr;
     if (!raw && ops == nullptr) throw Error("typed reader on '" + std::string(topic) + "' needs a known type");
-    std::size_t neutral_size = 0;
-    if (type.id) msg::visit_topic_type(*type.id, [&]<class T>() { neutral_size = sizeof(T); });
-    auto r = std::make_unique<CycloneReader>(self(), ops, neutral_size, std::move(on_sample), std::move(on_raw),
+    auto r = std::make_unique<CycloneReader>(self(), ops, type.id, std::move(on_sample), std::move(on_raw),
                                              std::move(events));
     r->raw_ = raw;
     const ddsi_sertype* unused = nullptr;

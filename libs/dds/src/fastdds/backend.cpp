@@ -218,7 +218,7 @@ class FastWriter final : public WriterBackend, public fdds::DataWriterListener {
 
 class FastReader final : public ReaderBackend, public fdds::DataReaderListener {
  public:
-  FastReader(std::shared_ptr<FastParticipant> owner, const fastdds::TypeOps* ops, std::size_t neutral_size,
+  FastReader(std::shared_ptr<FastParticipant> owner, const fastdds::TypeOps* ops, std::optional<msg::TypeId> id,
              SampleCallback on_sample, RawCallback on_raw, ReaderEvents events)
       : owner_(std::move(owner)),
         ops_(ops),
@@ -227,7 +227,7 @@ class FastReader final : public ReaderBackend, public fdds::DataReaderListener {
         events_(std::move(events)) {
     if (ops_ != nullptr) {
       vendor_sample_ = ops_->create_sample();
-      neutral_.resize(neutral_size);
+      neutral_ = NeutralSample(id);
     }
   }
   ~FastReader() override;
@@ -317,15 +317,7 @@ class FastReader final : public ReaderBackend, public fdds::DataReaderListener {
   RawCallback on_raw_;
   ReaderEvents events_;
   void* vendor_sample_ = nullptr;
-  // Aligned storage for one neutral sample (max_align_t-aligned by new).
-  struct alignas(std::max_align_t) Block {
-    unsigned char b[16];
-  };
-  struct NeutralBuffer {
-    std::vector<Block> blocks;
-    void resize(std::size_t n) { blocks.resize((n + sizeof(Block) - 1) / sizeof(Block)); }
-    void* data() { return blocks.data(); }
-  } neutral_;
+  NeutralSample neutral_;
   std::vector<std::uint8_t> raw_;
   std::mutex take_mutex_;
   std::atomic<std::int32_t> matched_{0};
@@ -411,8 +403,7 @@ class FastParticipant final : public ParticipantBackend, public fdds::DomainPart
                           RawCallback on_raw, ReaderEvents events) override {
     const fastdds::TypeOps* ops = type.id ? &fastdds::type_ops(*type.id) : nullptr;
     if (on_sample && ops == nullptr) throw Error("typed reader on '" + std::string(topic) + "' needs a known type");
-    const std::size_t neutral_size = type.id ? neutral_sizeof(*type.id) : 0;
-    auto r = std::make_unique<FastReader>(self(), ops, neutral_size, std::move(on_sample), std::move(on_raw),
+    auto r = std::make_unique<FastReader>(self(), ops, type.id, std::move(on_sample), std::move(on_raw),
                                           std::move(events));
     fdds::DataReaderQos rq = subscriber_->get_default_datareader_qos();  // as for writers
     apply_common(rq, qos);
@@ -481,7 +472,6 @@ class FastParticipant final : public ParticipantBackend, public fdds::DomainPart
  private:
   std::shared_ptr<FastParticipant> self() { return std::static_pointer_cast<FastParticipant>(shared_from_this()); }
 
-  static std::size_t neutral_sizeof(msg::TypeId id);
 
   void report(DiscoveredEndpoint::Kind kind, bool alive, std::string topic, std::string type,
               const fdds::PartitionQosPolicy& partitions, Qos qos, std::string guid) {
@@ -563,12 +553,6 @@ FastReader::~FastReader() {
   guard_.close();
   owner_->destroy(*this);
   if (ops_ != nullptr) ops_->delete_sample(vendor_sample_);
-}
-
-std::size_t FastParticipant::neutral_sizeof(msg::TypeId id) {
-  std::size_t size = 0;
-  msg::visit_topic_type(id, [&]<class T>() { size = sizeof(T); });
-  return size;
 }
 
 }  // namespace

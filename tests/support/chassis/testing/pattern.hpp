@@ -53,12 +53,24 @@ struct Filler {
                            L::infinity(), -L::infinity(), static_cast<T>(static_cast<double>(r % 100000) / 7.0)};
       v = choices[r % 8];
     } else if constexpr (msg::is_string_v<T>) {
-      const std::size_t n = (r % 3 == 0) ? T::capacity : r % (T::capacity + 1);
+      std::size_t n = 0;
+      if constexpr (requires { T::capacity; }) {
+        n = (r % 3 == 0) ? T::capacity : r % (T::capacity + 1);
+      } else {
+        n = (r % 3 == 0) ? 0 : r % 300;  // unbounded: empty, or up to 299 characters
+      }
       std::string s;
       for (std::size_t i = 0; i < n; ++i) s += static_cast<char>('!' + (r + i * 7) % 94);  // printable ASCII
       v = s;
     } else if constexpr (msg::is_array_v<T>) {
       for (auto& e : v) fill(e);
+    } else if constexpr (msg::is_sequence_v<T>) {
+      v.resize(r % 4);  // empty sequences included
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        typename T::value_type e{};  // by value: std::vector<bool> has no element references
+        fill(e);
+        v[i] = e;
+      }
     } else {
       msg::visit_fields(v, *this);
     }
@@ -86,7 +98,13 @@ struct Printer {
       out.precision(17);
       out << path << '=' << v << '\n';
     } else if constexpr (msg::is_string_v<T>) {
-      out << path << "=\"" << v.view() << "\"\n";
+      out << path << "=\"" << std::string_view(v) << "\"\n";
+    } else if constexpr (msg::is_sequence_v<T>) {
+      out << path << ".size=" << v.size() << '\n';
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        const typename T::value_type e = v[i];  // std::vector<bool> has no element references
+        print(path + "[" + std::to_string(i) + "]", e);
+      }
     } else if constexpr (msg::is_array_v<T>) {
       for (std::size_t i = 0; i < v.size(); ++i) print(path + "[" + std::to_string(i) + "]", v[i]);
     } else {

@@ -183,11 +183,15 @@ class Writer {
         source_(p.name()) {}
 
   // Stamps msg.header (wall-clock time, the next sequence number, the
-  // participant's name) and publishes it. False if the vendor refused.
+  // participant's name) and publishes it. False if the vendor refused. A ROS
+  // type (no MessageHeader) is published as given: its own header, if any,
+  // is the caller's to fill.
   bool write(T& msg) {
-    msg.header.stamp_ns = detail::wall_clock_ns();
-    msg.header.seq = ++seq_;
-    msg.header.source = source_;
+    if constexpr (msg::TypeTraits<T>::stamped) {
+      msg.header.stamp_ns = detail::wall_clock_ns();
+      msg.header.seq = ++seq_;
+      msg.header.source = source_;
+    }
     return detail::write(*impl_, &msg);
   }
   // Publishes msg exactly as given (relays and tests).

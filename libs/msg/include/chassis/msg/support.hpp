@@ -10,6 +10,7 @@
 #include <cstring>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace chassis::msg {
 
@@ -57,16 +58,24 @@ class String {
 };
 
 // For code that walks a message's fields with visit_fields (printers, CSV
-// export, test patterns): a field is a bounded string, a fixed array, a
-// nested struct (visit it too), an enum or a number.
+// export, test patterns): a field is a string (bounded String<N> in the
+// stack's own types, std::string in ROS types; both convert to
+// std::string_view), a fixed array, a sequence (std::vector, ROS types only),
+// a nested struct (visit it too), an enum or a number.
 template <class T>
 inline constexpr bool is_string_v = false;
 template <std::size_t N>
 inline constexpr bool is_string_v<String<N>> = true;
+template <>
+inline constexpr bool is_string_v<std::string> = true;
 template <class T>
 inline constexpr bool is_array_v = false;
 template <class T, std::size_t N>
 inline constexpr bool is_array_v<std::array<T, N>> = true;
+template <class T>
+inline constexpr bool is_sequence_v = false;
+template <class T, class A>
+inline constexpr bool is_sequence_v<std::vector<T, A>> = true;
 
 // Filled in by the generator for every IDL struct.
 template <class T>
