@@ -66,7 +66,17 @@ add_dependencies(stack_safety_test sim distributor fuzzy_pid planner teleop)
 # Deployment: every shipped file checks on every host; health reports,
 # chassis-status and clock offsets on one machine (tests/netns: several).
 chassis_test(deploy_files_test SOURCES deploy_files_test.cpp LIBS chassis::test_support LABELS integration)
-add_dependencies(deploy_files_test chassis-launch sim distributor fuzzy_pid planner teleop logger can_gateway)
+add_dependencies(deploy_files_test chassis-launch sim distributor fuzzy_pid planner teleop logger can_gateway ros_adapter)
 chassis_test(health_test SOURCES health_test.cpp LIBS chassis::dds chassis::service chassis::core chassis::test_support
              LABELS integration)
 add_dependencies(health_test chassis-launch chassis-status distributor)
+
+# ROS 2 on the wire (services/ros_adapter): a DDS participant that knows no
+# stack type (ros_probe), driven by tests/js/ros_wire.mjs with the npm ROS 2
+# serialiser; the ROS side recorded and read back as a rosbag2 file.
+add_executable(ros_probe ros_probe.cpp)
+target_link_libraries(ros_probe PRIVATE chassis::options chassis::dds chassis::core)
+set_target_properties(ros_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/tests")
+chassis_test(ros_adapter_wire_test SOURCES ros_adapter_wire_test.cpp LIBS chassis::service chassis::test_support
+             LABELS integration TIMEOUT 300)
+add_dependencies(ros_adapter_wire_test ros_probe ros_adapter sim distributor fuzzy_pid planner logger)

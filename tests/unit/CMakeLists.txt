@@ -38,6 +38,7 @@ chassis_test(dds_fastdds_profiles_test SOURCES dds_fastdds_profiles_test.cpp LIB
 chassis_test(plant_test SOURCES plant_test.cpp LIBS chassis::plant chassis::test_support)
 chassis_test(sim_frontend_test SOURCES sim_frontend_test.cpp LIBS sim_frontend chassis::test_support)
 chassis_test(planner_test SOURCES planner_test.cpp LIBS chassis_planner chassis::test_support)
+chassis_test(ros_adapter_test SOURCES ros_adapter_test.cpp LIBS chassis_ros_adapter)
 chassis_test(teleop_test SOURCES teleop_test.cpp LIBS chassis_teleop chassis::test_support)
 chassis_test(deploy_can_test SOURCES deploy_can_test.cpp LIBS chassis::config chassis::test_support)
 chassis_test(experiment_analysis_test SOURCES experiment_analysis_test.cpp LIBS chassis_experiment)
