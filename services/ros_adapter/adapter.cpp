@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "chassis/core/units.hpp"
 #include "chassis/dds/ros_names.hpp"
 
 namespace chassis::ros_adapter {
@@ -76,8 +77,7 @@ Config read_config(const config::Node& root) {
   const auto cmd = section_or_empty(root, "cmd_vel", empty);
   c.cmd_vel_enabled = cmd.get_or<bool>("enabled", true);
   c.cmd_vel_stamped = cmd.get_or<bool>("stamped", false);
-  c.cmd_vel_rules.max_age_ns =
-      static_cast<std::int64_t>(cmd.get_or<double>("max_age_ms", 0.0, config::in_range(0.0, 10000.0)) * 1e6);
+  c.cmd_vel_rules.max_age_ns = units::ms_to_ns(cmd.get_or<double>("max_age_ms", 0.0, config::in_range(0.0, 10000.0)));
   c.cmd_vel = read_topic(cmd, ns, "cmd_vel", ros_default_qos());
 
   const auto joy = section_or_empty(root, "joy", empty);
@@ -112,8 +112,7 @@ Config read_config(const config::Node& root) {
   c.joint_states = read_topic(js, ns, "joint_states", ros_default_qos());
 
   const auto diag = section_or_empty(root, "diagnostics", empty);
-  c.diagnostics_period_ns =
-      static_cast<std::int64_t>(diag.get_or<double>("period_ms", 1000.0, config::in_range(100.0, 60000.0)) * 1e6);
+  c.diagnostics_period_ns = units::ms_to_ns(diag.get_or<double>("period_ms", 1000.0, config::in_range(100.0, 60000.0)));
   c.diagnostics = read_topic(diag, ns, "/diagnostics", ros_default_qos());
 
   // A late joiner learns whether the vehicle is stopped, as from /tf_static.

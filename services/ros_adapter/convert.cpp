@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "chassis/core/units.hpp"
+
 namespace chassis::ros_adapter {
 namespace {
 
@@ -49,10 +51,10 @@ msg::diagnostic_msgs::msg::KeyValue kv(std::string key, std::string value) {
 }  // namespace
 
 ros::Time to_ros_time(std::int64_t ns) {
-  std::int64_t sec = ns / 1'000'000'000;
-  std::int64_t rem = ns % 1'000'000'000;
+  std::int64_t sec = ns / units::kNsPerS;
+  std::int64_t rem = ns % units::kNsPerS;
   if (rem < 0) {
-    rem += 1'000'000'000;
+    rem += units::kNsPerS;
     --sec;
   }
   ros::Time t;
@@ -62,7 +64,7 @@ ros::Time to_ros_time(std::int64_t ns) {
 }
 
 std::int64_t from_ros_time(const ros::Time& t) {
-  return std::int64_t{t.sec} * 1'000'000'000 + std::int64_t{t.nanosec};
+  return std::int64_t{t.sec} * units::kNsPerS + std::int64_t{t.nanosec};
 }
 
 ros::Odometry to_ros(const msg::Odometry& o, const OdometryOut& f) {
@@ -180,9 +182,9 @@ Converted from_cmd_vel(const ros::Twist& t, std::optional<std::int64_t> stamp_ns
       out.refusal = Refusal{"cmd_vel.stale",
                             *stamp_ns == 0 ? std::string("TwistStamped header.stamp is zero; refused (set it, or "
                                                          "cmd_vel.max_age_ms: 0)")
-                                           : "TwistStamped is " + format_number(static_cast<double>(age) * 1e-6) +
+                                           : "TwistStamped is " + format_number(units::ns_to_ms(age)) +
                                                  " ms old, beyond cmd_vel.max_age_ms " +
-                                                 format_number(static_cast<double>(rules.max_age_ns) * 1e-6) +
+                                                 format_number(units::ns_to_ms(rules.max_age_ns)) +
                                                  "; refused"};
       return out;
     }
@@ -274,8 +276,7 @@ JoyMapping read_joy_mapping(const config::Node& n) {
   if (m.modes[static_cast<std::size_t>(msg::DriveMode::Path)].kind != JoyControl::Kind::None && m.path.empty()) {
     n.fail("modes.path is mapped but no `path` names what to follow");
   }
-  m.rearm_after_ns = static_cast<std::int64_t>(
-      n.get_or<double>("rearm_after_ms", 250.0, config::in_range(50.0, 10000.0)) * 1e6);
+  m.rearm_after_ns = units::ms_to_ns(n.get_or<double>("rearm_after_ms", 250.0, config::in_range(50.0, 10000.0)));
   if (m.deadman.kind == JoyControl::Kind::None || m.estop.kind == JoyControl::Kind::None) {
     n.fail("controls.deadman and controls.estop must be mapped");
   }

@@ -8,6 +8,8 @@
 
 #include "adapter.hpp"
 #include "chassis/core/clock.hpp"
+#include "chassis/core/exit_code.hpp"
+#include "chassis/core/units.hpp"
 #include "chassis/core/log.hpp"
 #include "chassis/service/estop.hpp"
 #include "chassis/service/service.hpp"
@@ -23,7 +25,7 @@ namespace {
 // At most one sample per period of `rate_hz`, judged on CLOCK_MONOTONIC.
 class RateLimit {
  public:
-  explicit RateLimit(double rate_hz) : period_ns_(static_cast<std::int64_t>(1e9 / rate_hz)) {}
+  explicit RateLimit(double rate_hz) : period_ns_(cs::units::s_to_ns(1.0 / rate_hz)) {}
   bool due(std::int64_t now_ns) {
     // A little early counts: a 100 Hz source decimated to 50 Hz keeps every
     // other sample despite jitter.
@@ -188,18 +190,18 @@ int main(int argc, char** argv) {
                   c.joint_states_enabled ? c.joint_states.ros_name.c_str() : "(no joint_states)",
                   c.diagnostics.ros_name.c_str(), c.estop.ros_name.c_str());
     s.ready();
-    const auto period = std::chrono::milliseconds(c.diagnostics_period_ns / 1'000'000);
+    const auto period = std::chrono::milliseconds(cs::units::ns_to_ms_ceil(c.diagnostics_period_ns));
     while (!s.wait_for_stop(period)) {
       std::lock_guard lock(diag_mutex);
       const std::int64_t now = cs::clock::monotonic_ns();
       std::vector<ra::ros::DiagnosticStatus> st;
       for (const auto& [name, h] : health) {
         // Reports come about once a second: three missed is stale.
-        st.push_back(ra::to_ros(h.status, c.hardware_id, now - h.rx_ns > 3'000'000'000));
+        st.push_back(ra::to_ros(h.status, c.hardware_id, now - h.rx_ns > 3 * cs::units::kNsPerS));
       }
       st.push_back(ra::estop_status(estop.engaged(), estop.reason(), c.hardware_id));
       publish_statuses(std::move(st));
     }
-    return 0;
+    return cs::exit_code::kOk;
   });
 }

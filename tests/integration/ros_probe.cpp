@@ -20,7 +20,6 @@
 // CHASSIS_DDS_PARTITION.
 #include <signal.h>
 
-#include <CLI/CLI.hpp>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -32,7 +31,8 @@
 #include <thread>
 #include <vector>
 
-#include "chassis/core/clock.hpp"
+#include "chassis/cli/cli.hpp"
+#include "chassis/core/exit_code.hpp"
 #include "chassis/dds/dds.hpp"
 
 namespace dds = chassis::dds;
@@ -111,15 +111,15 @@ int publish(const std::string& topic, const std::string& type, const dds::Qos& q
     if (line.empty()) continue;
     if (!unhex(line, cdr) || cdr.size() < 4) {
       say("bad line: " + line.substr(0, 40));
-      return 65;
+      return chassis::exit_code::kData;
     }
     if (!w.write(cdr)) {
       say("write refused");
-      return 70;
+      return chassis::exit_code::kSoftware;
     }
     say("wrote " + std::to_string(++n));
   }
-  return 0;
+  return chassis::exit_code::kOk;
 }
 
 int capture(const std::string& prefix, int for_ms) {
@@ -172,7 +172,7 @@ int capture(const std::string& prefix, int for_ms) {
   }
   std::lock_guard lock(m);
   readers.clear();
-  return 0;
+  return chassis::exit_code::kOk;
 }
 
 int schemas() {
@@ -184,7 +184,7 @@ int schemas() {
            ",\"idl\":" + json_string(t.idl) + "}";
   }
   std::printf("%s\n]\n", out.c_str());
-  return 0;
+  return chassis::exit_code::kOk;
 }
 
 }  // namespace
@@ -194,21 +194,23 @@ int main(int argc, char** argv) {
   signal(SIGTERM, [](int) { g_stop = true; });
   signal(SIGPIPE, SIG_IGN);
 
-  CLI::App app{"A DDS participant outside the stack, for the ROS 2 wire tests"};
+  chassis::cli::App app("ros_probe", "A DDS participant outside the stack, for the ROS 2 wire tests",
+                        "Vendor, domain and partition from CHASSIS_DDS, CHASSIS_DDS_DOMAIN, CHASSIS_DDS_PARTITION.");
   app.require_subcommand(1);
   auto* pub = app.add_subcommand("publish", "raw samples from stdin (hex, one per line) onto a topic");
   std::string topic, type, reliability = "reliable", durability = "volatile", prefix = "rt/";
   int depth = 10, for_ms = 10000;
   pub->add_option("--topic", topic, "DDS topic name")->required();
   pub->add_option("--type", type, "DDS type name")->required();
-  pub->add_option("--reliability", reliability)->check(CLI::IsMember({"reliable", "best_effort"}));
-  pub->add_option("--durability", durability)->check(CLI::IsMember({"volatile", "transient_local"}));
-  pub->add_option("--depth", depth, "keep-last depth")->check(CLI::Range(1, 1000));
+  pub->add_option("--reliability", reliability, "reliable or best_effort")->check(chassis::cli::one_of({"reliable", "best_effort"}));
+  pub->add_option("--durability", durability, "volatile or transient_local")
+      ->check(chassis::cli::one_of({"volatile", "transient_local"}));
+  pub->add_option("--depth", depth, "keep-last depth")->check(chassis::cli::in_range(1, 1000));
   auto* cap = app.add_subcommand("capture", "discovery data and raw samples of every writer under a prefix");
   cap->add_option("--prefix", prefix, "topic prefix");
-  cap->add_option("--for-ms", for_ms, "how long")->check(CLI::Range(1, 3'600'000));
+  cap->add_option("--for-ms", for_ms, "how long")->check(chassis::cli::in_range(1, 3'600'000));
   auto* sch = app.add_subcommand("schemas", "the ROS types this build knows, as JSON");
-  CLI11_PARSE(app, argc, argv);
+  if (auto code = app.parse_command_line(argc, argv)) return *code;
   try {
     if (*pub) {
       const dds::Qos q{reliability == "reliable" ? dds::Reliability::Reliable : dds::Reliability::BestEffort,
@@ -219,7 +221,7 @@ int main(int argc, char** argv) {
     if (*sch) return schemas();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ros_probe: %s\n", e.what());
-    return 69;
+    return chassis::exit_code::kUnavailable;
   }
-  return 64;
+  return chassis::exit_code::kUsage;
 }
