@@ -10,11 +10,14 @@
 
 #include "chassis/can/virtual_bus.hpp"
 #include "chassis/canopen/drive_link.hpp"
-#include "chassis/canopen/virtual_drive.hpp"
+#include "chassis/canopen_sim/virtual_drive.hpp"
 #include "chassis/testing/process.hpp"
 
 namespace chassis::canopen {
 namespace {
+
+using canopen_sim::FirstOrderPlant;
+using canopen_sim::VirtualDrive;
 
 constexpr std::int64_t kMs = 1'000'000;
 
@@ -96,7 +99,7 @@ struct Harness {
   std::map<std::string, std::pair<std::uint64_t, std::string>> reports() {
     std::map<std::string, std::pair<std::uint64_t, std::string>> r;
     for (auto& l : links) {
-      l->drain_reports([&](const std::string& k, std::uint64_t n, const std::string& m) { r[k] = {n, m}; });
+      l->drain_reports([&](const LinkReport& rep) { r[l->report_key(rep)] = {rep.count, l->describe(rep)}; });
     }
     return r;
   }
