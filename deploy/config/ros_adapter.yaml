@@ -13,6 +13,11 @@ cmd_vel:                      # the operator: Nav2's controller, teleop_twist_jo
   max_age_ms: 0               # TwistStamped: refuse commands older than this by their stamp; 0: not judged
   qos: default                # reliable, volatile, keep-last 10
 
+reset:                        # std_msgs/Bool: each true is one operator reset press
+  enabled: true
+  topic: reset
+  qos: default
+
 joy:                          # or a game controller through joy_node (then cmd_vel.enabled: false)
   enabled: false
   topic: joy

@@ -80,6 +80,12 @@ Config read_config(const config::Node& root) {
   c.cmd_vel_rules.max_age_ns = units::ms_to_ns(cmd.get_or<double>("max_age_ms", 0.0, config::in_range(0.0, 10000.0)));
   c.cmd_vel = read_topic(cmd, ns, "cmd_vel", ros_default_qos());
 
+  // The operator's reset for a ROS user without a gamepad: a latched e-stop
+  // waits for one (README.md, "Resetting from ROS").
+  const auto reset = section_or_empty(root, "reset", empty);
+  c.reset_enabled = reset.get_or<bool>("enabled", true);
+  c.reset = read_topic(reset, ns, "reset", ros_default_qos());
+
   const auto joy = section_or_empty(root, "joy", empty);
   c.joy_enabled = joy.get_or<bool>("enabled", false);
   c.joy = read_topic(joy, ns, "joy", ros_sensor_data_qos());

@@ -31,6 +31,9 @@ struct Config {
   CmdVelRules cmd_vel_rules;
   RosTopic cmd_vel;
 
+  bool reset_enabled = true;      // std_msgs/Bool: true = one reset press
+  RosTopic reset;
+
   bool joy_enabled = false;
   JoyMapping joy_mapping;
   RosTopic joy;

@@ -207,6 +207,17 @@ Converted from_cmd_vel(const ros::Twist& t, std::optional<std::int64_t> stamp_ns
   return out;
 }
 
+std::array<msg::OperatorInput, 2> reset_press() {
+  msg::OperatorInput in{};
+  in.input = msg::InputSource::Ros;
+  in.mode = msg::DriveMode::Omni;
+  in.direct_velocity = true;  // at zero: the neutral a cmd_vel stop sends
+  in.reset = true;
+  msg::OperatorInput release = in;
+  release.reset = false;
+  return {in, release};
+}
+
 std::string JoyControl::spelling() const {
   char b[48];
   switch (kind) {

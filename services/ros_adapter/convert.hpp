@@ -102,6 +102,13 @@ struct CmdVelRules {
 Converted from_cmd_vel(const ros::Twist& t, std::optional<std::int64_t> stamp_ns, std::int64_t wall_now_ns,
                        const CmdVelRules& rules);
 
+// A reset press from ROS (std_msgs/Bool `true` on the reset topic; `false`
+// asks nothing): the operator at neutral — no deadman, zero velocity, MODE_OMNI
+// — with `reset` set, then the same with it clear, so each press is one rising
+// edge for the planner, fuzzy_pid and the gateway whatever came before. The
+// release matters: without it a second press would not be an edge.
+std::array<msg::OperatorInput, 2> reset_press();
+
 // A Joy button, or an axis past a threshold (a trigger or a d-pad direction).
 struct JoyControl {
   enum class Kind { None, Button, AxisAbove, AxisBelow };

@@ -110,6 +110,23 @@ int main(int argc, char** argv) {
       });
     }
 
+    cs::dds::Reader<ra::ros::Bool> reset_reader;
+    if (c.reset_enabled) {
+      reset_reader = cs::dds::Reader<ra::ros::Bool>(ros, c.reset.dds_name, c.reset.qos,
+                                                    [&](const ra::ros::Bool& b, const cs::dds::SampleInfo&) {
+        if (!b.data) return;
+        std::lock_guard lock(input_mutex);
+        bool sent = true;
+        for (cs::msg::OperatorInput in : ra::reset_press()) sent = operator_input.write(in) && sent;
+        // Seen on /diagnostics too: the ROS user learns the press arrived.
+        if (sent) {
+          s.diagnose(cs::msg::DiagnosticLevel::Info, "reset.pressed", 0, "reset pressed on %s", c.reset.ros_name.c_str());
+        } else {
+          cs::log::warn("%s: reset pressed, OperatorInput not written", c.reset.ros_name.c_str());
+        }
+      });
+    }
+
     // ---- out: what the stack knows -----------------------------------------
     cs::dds::Writer<ra::ros::Odometry> odom(ros, c.odom.dds_name, c.odom.qos);
     cs::dds::Writer<ra::ros::TFMessage> tf;
@@ -183,12 +200,15 @@ int main(int argc, char** argv) {
       publish_estop(estop.engaged());
     }
 
-    cs::log::info("ROS topics: %s%s%s, %s%s, %s, %s, %s",
-                  c.cmd_vel_enabled ? (c.cmd_vel.ros_name + (c.cmd_vel_stamped ? " (TwistStamped)" : " (Twist)")).c_str() : "",
-                  c.joy_enabled ? c.joy.ros_name.c_str() : "", " in; out", c.odom.ros_name.c_str(),
-                  c.tf_enabled ? (", " + c.tf.ros_name).c_str() : "",
-                  c.joint_states_enabled ? c.joint_states.ros_name.c_str() : "(no joint_states)",
-                  c.diagnostics.ros_name.c_str(), c.estop.ros_name.c_str());
+    std::string in_topics = c.cmd_vel_enabled ? c.cmd_vel.ros_name + (c.cmd_vel_stamped ? " (TwistStamped)" : " (Twist)")
+                            : c.joy_enabled   ? c.joy.ros_name + " (Joy)"
+                                              : std::string("no operator");
+    if (c.reset_enabled) in_topics += ", " + c.reset.ros_name + " (Bool)";
+    std::string out_topics = c.odom.ros_name;
+    if (c.tf_enabled) out_topics += ", " + c.tf.ros_name;
+    if (c.joint_states_enabled) out_topics += ", " + c.joint_states.ros_name;
+    out_topics += ", " + c.diagnostics.ros_name + ", " + c.estop.ros_name;
+    cs::log::info("ROS topics: %s in; out %s", in_topics.c_str(), out_topics.c_str());
     s.ready();
     const auto period = std::chrono::milliseconds(cs::units::ns_to_ms_ceil(c.diagnostics_period_ns));
     while (!s.wait_for_stop(period)) {

@@ -4,12 +4,14 @@
 // the standard ROS definitions) and ros_probe (raw DDS). Also records the
 // ROS side with the logger and reads the file back with tests/js/ros_recording.mjs
 // (@mcap/core, the ROS 2 deserialiser). Here, on the stack's side: no NaN
-// and no speed beyond what the commanded 0.5 m/s needs ever reaches a wheel.
+// and no speed beyond what the commanded 0.5 m/s needs ever reaches a wheel,
+// and the ROS user's reset press arrives as the operator's reset edge.
 // Needs Node.js and tests/js/node_modules; skips with a message otherwise.
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <mutex>
 #include <thread>
@@ -62,6 +64,7 @@ TEST_P(RosAdapterWire, ARosUserDrivesAndSeesTheVehicle) {
   const std::string recording = dir.path() + "/ros.mcap";
 
   auto stack_env = iso.env();
+  stack_env["CHASSIS_OPERATORS"] = "ros_adapter";  // its resets count (the deployment's `operators:`)
   auto start = [&](std::vector<std::string> argv, std::map<std::string, std::string> env) {
     procs_.push_back(std::make_unique<Process>(std::move(argv), std::move(env)));
     return procs_.back().get();
@@ -104,6 +107,15 @@ TEST_P(RosAdapterWire, ARosUserDrivesAndSeesTheVehicle) {
     for (double v : c.speed_radps) non_finite += std::isfinite(v) ? 0 : 1;
   });
 
+  // The ROS user's reset press reaches the stack as one rising edge.
+  int reset_edges = 0;
+  bool reset_held = false;
+  auto operator_input = topics::reader(p, topics::operator_input, [&](const msg::OperatorInput& in, const dds::SampleInfo&) {
+    std::lock_guard l(m);
+    if (in.reset && !reset_held && in.header.source.str().rfind("ros_adapter@", 0) == 0) ++reset_edges;
+    reset_held = in.reset;
+  });
+
   Process wire({node, js + "/ros_wire.mjs", "--probe", testing::test_bin("ros_probe")}, ros_env);
   const int rc = wire.wait(120s);
   std::printf("%s", wire.output().c_str());
@@ -111,6 +123,12 @@ TEST_P(RosAdapterWire, ARosUserDrivesAndSeesTheVehicle) {
   EXPECT_NE(wire.output().find("ros wire: every check passed"), std::string::npos);
   {
     std::lock_guard l(m);
+    // One edge per press the adapter received: at least the acknowledged
+    // one, at most every press sent.
+    const auto at = wire.output().find("RESET_PRESSES ");
+    const int presses = at == std::string::npos ? 0 : std::atoi(wire.output().c_str() + at + 14);
+    EXPECT_GE(reset_edges, 1) << "the /reset press did not reach the stack";
+    EXPECT_LE(reset_edges, presses) << "more reset edges than presses";
     EXPECT_GT(targets, 100);
     EXPECT_EQ(non_finite, 0) << "a NaN reached the wheels";
     // Every wheel speed the distributor asked for is what 0.5 m/s forward

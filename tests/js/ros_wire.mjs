@@ -12,7 +12,7 @@
 // CHASSIS_DDS_DOMAIN: the adapter's ROS side). Checks, in order:
 //   1. discovery: every adapter topic with its exact DDS name, type name, QoS;
 //   2. every captured sample decodes, to values consistent with each other;
-//   3. cmd_vel at 20 Hz drives the vehicle (odom speed and pose);
+//   3. a reset on /reset, then cmd_vel at 20 Hz drives the vehicle (odom speed and pose);
 //   4. silence: the last command holds for the planner's timeout, then the
 //      vehicle stops within timeout + v / decel (+ slack for the chain);
 //   5. NaN and absurd cmd_vel are refused with a diagnostic on /diagnostics
@@ -96,14 +96,22 @@ createInterface({ input: capture.stdout }).on("line", (line) => {
 // ---- publisher: cmd_vel as raw bytes ---------------------------------------
 const cmdType = stamped ? "geometry_msgs::msg::dds_::TwistStamped_" : "geometry_msgs::msg::dds_::Twist_";
 const writer = new MessageWriter(definitionsOf(stamped ? "geometry_msgs/TwistStamped" : "geometry_msgs/Twist"));
-const publisher = spawn(probe, ["publish", "--topic", "rt/cmd_vel", "--type", cmdType, "--depth", "10"], {
-  stdio: ["pipe", "pipe", "inherit"],
-});
-let matched = 0;
-createInterface({ input: publisher.stdout }).on("line", (line) => {
-  const m = /^matched (\d+)/.exec(line);
-  if (m) matched = Number(m[1]);
-});
+// A raw publisher of one topic (ros_probe publish): hex samples on its stdin.
+function rawPublisher(topic, type) {
+  const proc = spawn(probe, ["publish", "--topic", topic, "--type", type, "--depth", "10"], {
+    stdio: ["pipe", "pipe", "inherit"],
+  });
+  const p = { proc, matched: 0, write: (bytes) => proc.stdin.write(hex(bytes) + "\n") };
+  createInterface({ input: proc.stdout }).on("line", (line) => {
+    const m = /^matched (\d+)/.exec(line);
+    if (m) p.matched = Number(m[1]);
+  });
+  return p;
+}
+const publisher = rawPublisher("rt/cmd_vel", cmdType);
+// The operator's reset, as `ros2 topic pub --once /reset std_msgs/msg/Bool "{data: true}"` sends it.
+const resetPublisher = rawPublisher("rt/reset", "std_msgs::msg::dds_::Bool_");
+const resetWriter = new MessageWriter(definitionsOf("std_msgs/Bool"));
 let lastSent = 0;
 function send(vx, vy, wz) {
   const twist = { linear: { x: vx, y: vy, z: 0 }, angular: { x: 0, y: 0, z: wz } };
@@ -111,7 +119,7 @@ function send(vx, vy, wz) {
   const msg = stamped
     ? { header: { stamp: { sec: Math.floor(t / 1000), nanosec: (t % 1000) * 1e6 }, frame_id: "base_link" }, twist }
     : twist;
-  publisher.stdin.write(hex(writer.writeMessage(msg)) + "\n");
+  publisher.write(writer.writeMessage(msg));
   lastSent = now();
 }
 async function stream(vx, vy, wz, seconds) {
@@ -149,6 +157,7 @@ try {
     ["writer", "rt/diagnostics", "diagnostic_msgs::msg::dds_::DiagnosticArray_", "reliable", "volatile"],
     ["writer", "rt/estop", "std_msgs::msg::dds_::Bool_", "reliable", "transient_local"],
     ["reader", "rt/cmd_vel", cmdType, "reliable", "volatile"],
+    ["reader", "rt/reset", "std_msgs::msg::dds_::Bool_", "reliable", "volatile"],
   ];
   const found = (e) => endpoints.find((x) => x.kind === e[0] && x.topic === e[1] && x.alive && x.type === e[2]);
   await waitFor(() => expected.every(found), 30);
@@ -190,9 +199,24 @@ try {
           health.some((s) => s.name === "chassis: e-stop" && s.level === 0),
         "diagnostics: services' health and the e-stop as DiagnosticStatus");
 
-  // ---- 3. cmd_vel drives the vehicle ----------------------------------------
-  await waitFor(() => matched > 0, 10);
-  check(matched > 0, "cmd_vel: the adapter's reader matched the raw publisher");
+  // ---- 3. the operator's reset, then cmd_vel drives the vehicle -------------
+  // A volatile sample reaches only the readers matched when it is written, and
+  // "matched" may count the recorder's reader before the adapter's: press
+  // again until /diagnostics says the press arrived (the stack side counts
+  // the edges it got).
+  await waitFor(() => resetPublisher.matched > 0, 10);
+  let presses = 0, acked = false;
+  const pressedAt = now();
+  while (!acked && presses < 5) {
+    const t0 = now();
+    resetPublisher.write(resetWriter.writeMessage({ data: true }));
+    ++presses;
+    acked = await waitFor(() => diagnosticsSince(t0).some((s) => s.name.endsWith("reset.pressed") && s.level === 0), 2);
+  }
+  check(acked, `reset: std_msgs/Bool true on /reset acknowledged on /diagnostics (reset.pressed) after ${presses} press(es), ${(now() - pressedAt).toFixed(2)} s`);
+  console.log(`RESET_PRESSES ${presses}`);
+  await waitFor(() => publisher.matched > 0, 10);
+  check(publisher.matched > 0, "cmd_vel: the adapter's reader matched the raw publisher");
   // Until the speed has held for a second (a loaded machine can stall the
   // publisher past the planner's timeout: that stop is reported, and the
   // stream goes on until the vehicle has driven steadily).
@@ -248,9 +272,11 @@ try {
 } catch (e) {
   fail(`exception: ${e.stack}`);
 } finally {
-  publisher.stdin.end();
+  publisher.proc.stdin.end();
+  resetPublisher.proc.stdin.end();
   capture.kill("SIGTERM");
-  publisher.kill("SIGTERM");
+  publisher.proc.kill("SIGTERM");
+  resetPublisher.proc.kill("SIGTERM");
 }
 console.log(failed === 0 ? "ros wire: every check passed" : `ros wire: ${failed} checks failed`);
 process.exit(failed === 0 ? 0 : 1);

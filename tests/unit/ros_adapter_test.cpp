@@ -241,6 +241,9 @@ TEST(RosAdapter, ConfigurationNamesTopicsAsRosDoes) {
   EXPECT_EQ(c.joint_states.dds_name, "rt/joint_states");
   EXPECT_EQ(c.diagnostics.dds_name, "rt/diagnostics");
   EXPECT_EQ(c.estop.dds_name, "rt/estop");
+  EXPECT_TRUE(c.reset_enabled);
+  EXPECT_EQ(c.reset.dds_name, "rt/reset");
+  EXPECT_EQ(c.reset.qos, ros_default_qos());
   EXPECT_EQ(c.cmd_vel.qos, ros_default_qos());
   EXPECT_EQ(c.joy.qos, ros_sensor_data_qos());
   EXPECT_EQ(c.odom.qos.depth, 10);
@@ -262,6 +265,26 @@ TEST(RosAdapter, ConfigurationNamesTopicsAsRosDoes) {
   EXPECT_TRUE(ns.cmd_vel_stamped);
   EXPECT_EQ(ns.tf.dds_name, "rt/tf");
   EXPECT_EQ(ns.diagnostics.dds_name, "rt/diagnostics");
+  EXPECT_EQ(ns.reset.dds_name, "rt/robot1/reset");
+}
+
+// A reset from ROS is one press: set, then clear, both at neutral, so a
+// second press is an edge again and neither moves the vehicle.
+TEST(RosAdapter, AResetPressIsAnEdgeAtNeutral) {
+  const auto press = reset_press();
+  EXPECT_TRUE(press[0].reset);
+  EXPECT_FALSE(press[1].reset);
+  for (const auto& in : press) {
+    EXPECT_EQ(in.input, msg::InputSource::Ros);
+    EXPECT_FALSE(in.deadman);
+    EXPECT_FALSE(in.estop);
+    EXPECT_TRUE(in.direct_velocity);
+    EXPECT_EQ(in.vx_mps, 0.0);
+    EXPECT_EQ(in.vy_mps, 0.0);
+    EXPECT_EQ(in.wz_radps, 0.0);
+  }
+  const auto off = read_config(config::Node::parse("reset: {enabled: false}\n", "off.yaml"));
+  EXPECT_FALSE(off.reset_enabled);
 }
 
 TEST(RosAdapter, ConfigurationErrorsSayWhere) {
