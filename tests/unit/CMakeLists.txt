@@ -1,4 +1,7 @@
 chassis_test(msg_types_test SOURCES msg_types_test.cpp LIBS chassis::msg)
+# The IDL generator's rules and what it emits for ROS constructs (Python unittest).
+add_test(NAME idlgen_test COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/idlgen_test.py)
+set_tests_properties(idlgen_test PROPERTIES LABELS unit)
 chassis_test(config_test SOURCES config_test.cpp LIBS chassis::config)
 chassis_test(kinematics_test SOURCES kinematics_test.cpp LIBS chassis::kinematics)
 chassis_test(dynamics_test SOURCES dynamics_test.cpp LIBS chassis::kinematics)
@@ -40,6 +43,7 @@ chassis_test(dds_fastdds_profiles_test SOURCES dds_fastdds_profiles_test.cpp LIB
 chassis_test(plant_test SOURCES plant_test.cpp LIBS chassis::plant chassis::test_support)
 chassis_test(sim_frontend_test SOURCES sim_frontend_test.cpp LIBS sim_frontend chassis::test_support)
 chassis_test(planner_test SOURCES planner_test.cpp LIBS chassis_planner chassis::test_support)
+chassis_test(ros_adapter_test SOURCES ros_adapter_test.cpp LIBS chassis_ros_adapter)
 chassis_test(teleop_test SOURCES teleop_test.cpp LIBS chassis_teleop chassis::test_support)
 chassis_test(deploy_can_test SOURCES deploy_can_test.cpp LIBS chassis::config chassis::test_support)
 # Finding 7 of issue #11: out-of-range configuration values refused by the services' readers.

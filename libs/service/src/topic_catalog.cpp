@@ -28,7 +28,10 @@ bool matches(const dds::Qos& r, const dds::Qos& w) {
 
 TopicSchema schema_for(std::string_view type_name) {
   for (const auto& t : msg::kTopicTypes) {
-    if (t.name == type_name) return {"omgidl", t.name, t.idl};
+    if (t.name != type_name) continue;
+    // ROS types as ROS tools know them: .msg definitions under pkg/msg/Name.
+    if (!t.ros_name.empty()) return {"ros2msg", t.ros_name, t.ros2msg};
+    return {"omgidl", t.name, t.idl};
   }
   return {};
 }
