@@ -52,7 +52,7 @@ chassis_fuzz_target(can_frame_fuzz SOURCES frame_fuzz.cpp LIBS chassis_can_gatew
 # The configuration every service and tool reads: YAML through chassis::config into each reader.
 chassis_fuzz_target(config_fuzz SOURCES config_fuzz.cpp
                     LIBS chassis_planner chassis_teleop chassis_fuzzy_pid chassis_distributor chassis_can_gateway
-                         sim_frontend chassis_logger chassis::service chassis::plant chassis::control chassis::fuzzy
+                         sim_frontend chassis_logger chassis_ros_adapter chassis::service chassis::plant chassis::control chassis::fuzzy
                     SEEDS deploy/config deploy/control deploy/vehicles deploy/sim deploy/scenarios MAX_LEN 8192)
 
 # Drive profiles and drive lists (deploy/drives).

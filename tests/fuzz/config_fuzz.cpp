@@ -2,9 +2,9 @@
 // and handed, as it is, to every reader of the stack's configuration: the
 // services' (planner and its paths, teleop's scenario, game controller and
 // keyboard, fuzzy_pid, the distributor, the CAN gateway, the simulator and
-// its CAN side, the logger's record and replay sections), the vehicle file,
-// the plant's drive and chassis, a control channel and a fuzzy engine in YAML
-// (compiled and evaluated). Each must accept it or refuse it with a
+// its CAN side, the logger's record and replay sections, the ROS 2 adapter),
+// the vehicle file, the plant's drive and chassis, a control channel and a
+// fuzzy engine in YAML (compiled and evaluated). Each must accept it or refuse it with a
 // config::Error; any other exception, a crash, a hang or a sanitizer report is
 // a finding. Files a reader names (a vehicle, a channel) resolve against
 // deploy/config, as the shipped configuration's do.
@@ -25,6 +25,7 @@
 #include "chassis/fuzzy/io.hpp"
 #include "chassis/plant/config.hpp"
 #include "chassis/service/vehicle.hpp"
+#include "adapter.hpp"
 #include "options.hpp"
 #include "controller_config.hpp"
 #include "distributor.hpp"
@@ -81,6 +82,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   });
   attempt([&] { (void)logger::read_record_options(root, resolve); });
   attempt([&] { (void)logger::read_replay_options(root, resolve); });
+  attempt([&] { (void)ros_adapter::read_config(root); });
   attempt([&] { (void)service::load_vehicle(root); });
   attempt([&] { (void)plant::read_drive(root); });
   attempt([&] { (void)plant::read_chassis(root); });

@@ -75,7 +75,7 @@ add_dependencies(health_test chassis-launch chassis-status distributor)
 # every service of every shipped deployment is started with CHASSIS_CONFIG_RULES.
 chassis_test(config_docs_test SOURCES config_docs_test.cpp LIBS chassis_launcher chassis_teleop chassis::control
              chassis::test_support LABELS integration TIMEOUT 180)
-add_dependencies(config_docs_test sim distributor fuzzy_pid planner teleop logger can_gateway)
+add_dependencies(config_docs_test sim distributor fuzzy_pid planner teleop logger can_gateway ros_adapter)
 # The topic catalog (libs/service) against writers in this process.
 chassis_test(topic_catalog_test SOURCES topic_catalog_test.cpp LIBS chassis::service chassis::dds chassis::test_support LABELS integration)
 

@@ -201,6 +201,7 @@ std::vector<std::string> readmes_for(const std::string& file) {
       {std::regex(R"(deploy/config/distributor.*\.yaml)"), "services/distributor/README.md"},
       {std::regex(R"(deploy/config/fuzzy_pid.*\.yaml)"), "services/fuzzy_pid/README.md"},
       {std::regex(R"(deploy/config/can_gateway.*\.yaml)"), "services/can_gateway/README.md"},
+      {std::regex(R"(deploy/config/ros_adapter.*\.yaml)"), "services/ros_adapter/README.md"},
       {std::regex(R"(deploy/sim/.*\.yaml)"), "services/sim/README.md"},
       {std::regex(R"(deploy/scenarios/.*\.yaml)"), "deploy/scenarios/README.md"},
       {std::regex(R"(deploy/vehicles/.*\.yaml)"), "deploy/vehicles/README.md"},
