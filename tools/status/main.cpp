@@ -7,16 +7,14 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <mutex>
 #include <string>
 
 #include "chassis/config/config.hpp"
-#include "chassis/core/clock.hpp"
 #include "chassis/dds/dds.hpp"
 #include "chassis/service/service.hpp"
-#include "chassis/service/topics.hpp"
 #include "dds_config.hpp"
 #include "deployment.hpp"
+#include "listener.hpp"
 #include "status.hpp"
 #include "supervisor.hpp"
 
@@ -144,41 +142,8 @@ int main(int argc, char** argv) {
     }
     if (threshold_ms >= 0) settings.max_clock_offset_ms = threshold_ms;
 
-    cs::status::Observed heard;
-    std::mutex m;
     cs::dds::Participant p(options);
-    auto now = [] { return cs::clock::monotonic_ns(); };
-    // Many writers' latched reports arrive at once when we join: a deep history.
-    const auto health = cs::dds::Qos::latched().with_depth(64);
-    cs::dds::Reader<cs::msg::ServiceStatus> services(
-        p, cs::topics::service_status.name, health, [&](const cs::msg::ServiceStatus& s, const cs::dds::SampleInfo& i) {
-          std::lock_guard l(m);
-          heard.services[s.header.source.str()] = {s, now()};
-          heard.stamp(s.header, i.receive_stamp_ns, now());
-        });
-    cs::dds::Reader<cs::msg::LauncherStatus> launchers(
-        p, cs::topics::launcher_status.name, health, [&](const cs::msg::LauncherStatus& s, const cs::dds::SampleInfo& i) {
-          std::lock_guard l(m);
-          heard.launchers[s.host.str()] = {s, now()};
-          heard.stamp(s.header, i.receive_stamp_ns, now());
-        });
-    auto loops = cs::topics::reader(p, cs::topics::loop_stats, [&](const cs::msg::LoopStats& s, const cs::dds::SampleInfo& i) {
-      std::lock_guard l(m);
-      heard.loops[s.header.source.str()] = {s, now()};
-      heard.stamp(s.header, i.receive_stamp_ns, now());
-    });
-    auto diagnostics =
-        cs::topics::reader(p, cs::topics::diagnostics, [&](const cs::msg::Diagnostic& d, const cs::dds::SampleInfo& i) {
-          std::lock_guard l(m);
-          heard.diagnostics.push_back({d, now()});
-          if (heard.diagnostics.size() > 1000) heard.diagnostics.erase(heard.diagnostics.begin());
-          heard.stamp(d.header, i.receive_stamp_ns, now());
-        });
-    auto estops = cs::topics::reader(p, cs::topics::estop, [&](const cs::msg::EStop& e, const cs::dds::SampleInfo&) {
-      std::lock_guard l(m);
-      heard.estops[e.header.source.str()] = e;
-    });
-    heard.listen_start_ns = now();
+    cs::status::Listener listener(p);
 
     const auto wait = [&](double s) {
       timespec t{};
@@ -187,10 +152,7 @@ int main(int argc, char** argv) {
       return sigtimedwait(&stop_signals, nullptr, &t) < 0;  // true: the time ran out, no signal
     };
     const cs::launcher::Deployment* dp = deployment ? &*deployment : nullptr;
-    auto report = [&] {
-      std::lock_guard l(m);
-      return cs::status::evaluate(heard, dp, settings, now(), cs::clock::wall_ns());
-    };
+    auto report = [&] { return listener.report(dp, settings); };
     int result = 0;
     if (!wait(listen_s)) return 130;
     do {

@@ -49,6 +49,30 @@ std::string service_of(const std::string& source) {
   return at == std::string::npos ? source : source.substr(0, at);
 }
 
+// "bridge@local :8765: 2 clients, 14 channels (3 read), sent 5120, dropped 312
+// (chassis/wheel_state 300, chassis/odometry 12; 127.0.0.1:41234 312)".
+std::string bridge_line(const std::string& source, const msg::BridgeStatus& b) {
+  std::string out = format("%s :%u%s: %u client%s, %u channels (%u read), sent %llu, dropped %llu", source.c_str(),
+                           static_cast<unsigned>(b.port), b.tls ? " (TLS)" : "", b.client_count,
+                           b.client_count == 1 ? "" : "s", b.channels, b.readers,
+                           static_cast<unsigned long long>(b.sent), static_cast<unsigned long long>(b.dropped));
+  std::string where;
+  for (std::uint32_t i = 0; i < b.channel_count && i < b.channel_stats.size(); ++i) {
+    const auto& c = b.channel_stats[i];
+    if (c.dropped == 0) continue;
+    where += (where.empty() ? "" : ", ") + c.topic.str() + " " + std::to_string(c.dropped);
+  }
+  std::string who;
+  for (std::uint32_t i = 0; i < b.client_count && i < b.clients.size(); ++i) {
+    const auto& c = b.clients[i];
+    if (c.dropped == 0) continue;
+    who += (who.empty() ? "" : ", ") + c.peer.str() + " " + std::to_string(c.dropped);
+  }
+  if (!where.empty() || !who.empty()) out += " (" + where + (where.empty() || who.empty() ? "" : "; ") + who + ")";
+  if (b.client_publish) out += format(", client publish on: %llu published", static_cast<unsigned long long>(b.published));
+  return out;
+}
+
 // The launcher's and the process's own word on one service, combined.
 ServiceRow judge(const std::string& name, const std::string& host, const Observed& heard,
                  const msg::ChildStatus* child, const launcher::ServiceSpec* spec, const Settings& settings,
@@ -252,6 +276,10 @@ Report evaluate(const Observed& heard, const launcher::Deployment* deployment, c
   for (const auto& [source, e] : heard.estops) {
     if (e.engaged) r.estops.push_back(source + ": " + e.reason.str());
   }
+  for (const auto& [source, b] : heard.bridges) {
+    if (seconds(now_ns - b.received_ns) > settings.stale_s) continue;
+    r.bridges.push_back(bridge_line(source, b.msg));
+  }
   return r;
 }
 
@@ -290,6 +318,7 @@ std::string render(const Report& r, bool color) {
   } else {
     for (const auto& e : r.estops) out += format("%se-stop: ENGAGED%s by ", red, off) + e + "\n";
   }
+  for (const auto& b : r.bridges) out += "bridge: " + b + "\n";
   if (r.problems.empty()) {
     out += format("%sall expected services up%s\n", green, off);
   } else {

@@ -32,6 +32,7 @@ struct Observed {
   std::map<std::string, Heard<msg::LoopStats>> loops;          // by source
   std::vector<Heard<msg::Diagnostic>> diagnostics;             // in arrival order
   std::map<std::string, msg::EStop> estops;                    // latest by source
+  std::map<std::string, Heard<msg::BridgeStatus>> bridges;    // by source
   launcher::ClockOffsetEstimator clocks;
   std::int64_t listen_start_ns = 0;                            // CLOCK_MONOTONIC
 
@@ -76,6 +77,9 @@ struct Report {
   std::string deployment;  // name, or "" without a file
   std::vector<HostReport> hosts;
   std::vector<std::string> estops;    // "fuzzy_pid@controller: wheel targets lost ..."
+  // One line per bridge heard lately: clients, channels, what its flow
+  // control dropped, per channel and per client.
+  std::vector<std::string> bridges;
   std::vector<std::string> problems;  // one line per expected service not up, per bad clock
 };
 

@@ -43,6 +43,8 @@ inline const Topic<msg::EStop> estop{"chassis/estop", dds::Qos::latched().with_d
 // the logger does not replay them.
 inline const Topic<msg::ServiceStatus> service_status{"chassis/health/service", dds::Qos::latched()};
 inline const Topic<msg::LauncherStatus> launcher_status{"chassis/health/launcher", dds::Qos::latched()};
+// The Foxglove bridge's clients, channels and drop counts (services/bridge).
+inline const Topic<msg::BridgeStatus> bridge_status{"chassis/health/bridge", dds::Qos::latched()};
 // The logger's remote control (services/logger). Commands must all arrive;
 // each recorder and replayer latches its own status for late joiners.
 inline const Topic<msg::RecorderCommand> recorder_command{"chassis/recorder/command", dds::Qos::events()};
