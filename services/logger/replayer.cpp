@@ -202,6 +202,12 @@ void Replayer::maybe_status(bool force) {
   s.messages = messages_;
   s.loops = loops_;
   s.rate = o_.rate;
+  // Where the schedule stands now (paused: at the last message published).
+  if (base_mono_ != 0 && !finished_) {
+    s.recording_time_ns = paused_.load() ? static_cast<std::int64_t>(position_ns_)
+                                         : static_cast<std::int64_t>(first_log_) +
+                                               static_cast<std::int64_t>(static_cast<double>(now - base_mono_) * o_.rate);
+  }
   status_.write(s);
   if (o_.progress && (periodic || changed || force)) {
     const bool tty = isatty(STDOUT_FILENO) != 0;
@@ -271,6 +277,7 @@ std::uint64_t Replayer::run() {
               first = false;
               first_log_ = v.message.log_time;
               base_mono_ = clock::monotonic_ns();
+              maybe_status(true);  // the recording's clock from its first message on
             }
             // Recorded log times can step back by a few µs between topics
             // (several listener threads): such a message goes out at once.
