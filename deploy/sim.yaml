@@ -50,6 +50,11 @@ services:
     command: [record]
     config: config/recorder.yaml
     args: [--quiet]
+  bridge:                       # live view: Foxglove on ws://localhost:8765, status page http://localhost:8765/
+    host: local
+    config: config/bridge.yaml
+    required: false             # a view: the stack runs on without it (say, its port is taken)
+    restart: never
   teleop:                       # the operator: a scenario; it exits at the scenario's end
     host: local
     config: config/teleop-scenario.yaml

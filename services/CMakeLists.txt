@@ -6,3 +6,4 @@ add_subdirectory(logger)       # records every topic to MCAP, replays recordings
 add_subdirectory(fuzzy_pid)    # the real-time fuzzy self-tuning PID controller
 add_subdirectory(teleop)       # joystick (evdev), keyboard, scenario -> OperatorInput
 add_subdirectory(planner)      # modes, limits, command timeout, path following
+add_subdirectory(bridge)        # every topic to Foxglove over WebSocket, the status page
