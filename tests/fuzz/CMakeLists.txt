@@ -10,3 +10,14 @@ if(CHASSIS_FUZZ)
 endif()
 chassis_test(can_frame_fuzz_corpus_test SOURCES frame_fuzz.cpp replay_test.cpp LIBS chassis_can_gateway)
 target_compile_definitions(can_frame_fuzz_corpus_test PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# What the Foxglove bridge parses from its clients (services/bridge).
+if(CHASSIS_FUZZ)
+  add_executable(bridge_client_fuzz bridge_client_fuzz.cpp)
+  target_link_libraries(bridge_client_fuzz PRIVATE chassis::options chassis_bridge_core)
+  target_link_options(bridge_client_fuzz PRIVATE -fsanitize=fuzzer)
+  set_target_properties(bridge_client_fuzz PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/tests")
+endif()
+chassis_test(bridge_client_fuzz_corpus_test SOURCES bridge_client_fuzz.cpp bridge_client_corpus_test.cpp
+             LIBS chassis_bridge_core)
+target_compile_definitions(bridge_client_fuzz_corpus_test PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

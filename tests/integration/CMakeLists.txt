@@ -70,3 +70,16 @@ add_dependencies(deploy_files_test chassis-launch sim distributor fuzzy_pid plan
 chassis_test(health_test SOURCES health_test.cpp LIBS chassis::dds chassis::service chassis::core chassis::test_support
              LABELS integration)
 add_dependencies(health_test chassis-launch chassis-status distributor)
+
+# The Foxglove bridge on a live sim stack with real clients (Node.js: Foxglove's
+# protocol client and decoders; Chromium for the status page). Its tests share
+# one stack and run in order in one process, so it is one ctest test rather
+# than one per gtest case (gtest_discover_tests would start the stack six times).
+find_package(nlohmann_json 3 REQUIRED)
+add_executable(bridge_stack_test bridge_stack_test.cpp)
+target_link_libraries(bridge_stack_test PRIVATE chassis::options GTest::gtest GTest::gtest_main chassis::service
+                      chassis::core chassis::test_support nlohmann_json::nlohmann_json)
+set_target_properties(bridge_stack_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/tests")
+add_dependencies(bridge_stack_test bridge sim distributor fuzzy_pid planner logger_traffic chassis-status)
+add_test(NAME bridge_stack_test COMMAND bridge_stack_test)
+set_tests_properties(bridge_stack_test PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 420)

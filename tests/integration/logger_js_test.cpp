@@ -5,7 +5,6 @@
 // message when either is missing.
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <thread>
 
@@ -17,35 +16,15 @@ namespace {
 using namespace std::chrono_literals;
 using testing::Process;
 
-std::string find_node() {
-  for (const char* dir : {"/usr/bin", "/usr/local/bin"}) {
-    const std::string p = std::string(dir) + "/node";
-    if (std::filesystem::exists(p)) return p;
-  }
-  if (const char* path = std::getenv("PATH")) {
-    std::string s = path;
-    for (std::size_t a = 0, b; a <= s.size(); a = b + 1) {
-      b = s.find(':', a);
-      if (b == std::string::npos) b = s.size();
-      const std::string p = s.substr(a, b - a) + "/node";
-      if (std::filesystem::exists(p)) return p;
-    }
-  }
-  return {};
-}
-
 class LoggerJs : public ::testing::TestWithParam<const char*> {
  protected:
   void TearDown() override { testing::clean_fastdds_shm(); }
 };
 
 TEST_P(LoggerJs, FoxgloveLibrariesDecodeEveryMessageToThePublishedValues) {
-  const std::string node = find_node();
-  if (node.empty()) GTEST_SKIP() << "Node.js not found: the Foxglove-library reader test needs `node` on PATH";
+  if (const auto why = testing::js_clients_missing(); !why.empty()) GTEST_SKIP() << why;
+  const std::string node = testing::find_node();
   const std::string js = testing::source_path("tests/js");
-  if (!std::filesystem::exists(js + "/node_modules/@mcap/core")) {
-    GTEST_SKIP() << "tests/js/node_modules missing: run `npm ci` in tests/js (tools/test.sh does)";
-  }
   const auto iso = testing::isolate_dds();
   testing::TempDir dir;
   const std::string file = dir.path() + "/foxglove.mcap", expected = dir.path() + "/expected.jsonl";

@@ -15,6 +15,8 @@ import lz4 from "@foxglove/wasm-lz4";
 import zstd from "@foxglove/wasm-zstd";
 import { open, readFile } from "node:fs/promises";
 
+import { compare, Failures, readExpected } from "./expected_values.mjs";
+
 const [file, expectedPath, ...rest] = process.argv.slice(2);
 if (!file || !expectedPath) {
   console.error("usage: node decode_recording.mjs RECORDING.mcap EXPECTED.jsonl [--min-per-channel N]");
@@ -29,65 +31,9 @@ const decompressHandlers = {
   lz4: (buffer, size) => lz4(buffer, Number(size)),
 };
 
-// Expected values by topic and header.seq.
-const expected = new Map();
-for (const line of (await readFile(expectedPath, "utf8")).split("\n")) {
-  if (!line) continue;
-  const e = JSON.parse(line);
-  expected.set(`${e.topic}#${e.seq}`, e);
-}
-
-const failures = [];
-function fail(what) {
-  if (failures.length < 20) console.error("MISMATCH " + what);
-  failures.push(what);
-}
-
-// Compares one decoded leaf with the expected text of logger_traffic.
-function sameLeaf(exp, got, type) {
-  if (typeof exp === "boolean") return got === exp;
-  if (typeof got === "bigint") return got.toString() === exp;
-  if (typeof got === "number") {
-    if (type === "float32" || type === "float") return Object.is(Math.fround(Number(exp)), got);
-    if (type === "float64" || type === "double") return Object.is(Number(exp), got);
-    return String(got) === exp;  // integers and enums
-  }
-  if (typeof got === "string") return got === exp;
-  return false;
-}
-
-// Walks expected and decoded values together; `def` gives each field's IDL type.
-function compare(path, exp, got, defs, typeName) {
-  const def = defs.get(typeName);
-  if (!def) {
-    fail(`${path}: no definition for ${typeName}`);
-    return;
-  }
-  for (const field of def.definitions) {
-    if (field.isConstant) continue;
-    const p = `${path}.${field.name}`;
-    const e = exp[field.name];
-    const g = got?.[field.name];
-    if (e === undefined) {
-      fail(`${p}: decoded a field the publisher does not have`);
-      continue;
-    }
-    const leaf = (ev, gv, q) => {
-      if (field.isComplex && !defs.get(field.type)?.definitions?.every((d) => d.isConstant)) {
-        compare(q, ev, gv, defs, field.type);
-      } else if (!sameLeaf(ev, gv, field.type)) {
-        fail(`${q}: expected ${JSON.stringify(ev)}, decoded ${String(gv)} (${field.type})`);
-      }
-    };
-    if (field.isArray) {
-      const ga = Array.from(g ?? []);
-      if (ga.length !== e.length) fail(`${p}: ${e.length} elements expected, ${ga.length} decoded`);
-      for (let i = 0; i < Math.min(ga.length, e.length); ++i) leaf(e[i], ga[i], `${p}[${i}]`);
-    } else {
-      leaf(e, g, p);
-    }
-  }
-}
+const expected = await readExpected(expectedPath);
+const failures = new Failures();
+const fail = (what) => failures.fail(what);
 
 const fh = await open(file, "r");
 const size = (await fh.stat()).size;
@@ -133,7 +79,7 @@ for await (const m of reader.readMessages()) {
     continue;
   }
   if (e.type !== d.schemaName) fail(`${topic}: schema ${d.schemaName}, published as ${e.type}`);
-  compare(key, e.value, value, d.defs, d.schemaName);
+  compare(failures, key, e.value, value, d.defs, d.schemaName);
   perChannel.set(topic, (perChannel.get(topic) ?? 0) + 1);
   ++total;
 }
@@ -158,8 +104,8 @@ if (!stream.done()) fail("streaming reader did not reach the footer");
 if (streamed !== total) fail(`streaming reader read ${streamed} messages, indexed reader ${total}`);
 
 await fh.close();
-if (failures.length > 0) {
-  console.error(`${failures.length} mismatches`);
+if (failures.count > 0) {
+  console.error(`${failures.count} mismatches`);
   process.exit(1);
 }
 console.log(`decoded ${total} messages on ${decoders.size} channels: every value as published`);

@@ -180,6 +180,31 @@ std::map<std::string, std::string> DdsIsolation::env() const {
   return {{"CHASSIS_DDS_DOMAIN", std::to_string(domain)}, {"CHASSIS_DDS_PARTITION", partition}};
 }
 
+std::string find_node() {
+  for (const char* dir : {"/usr/bin", "/usr/local/bin"}) {
+    const std::string p = std::string(dir) + "/node";
+    if (std::filesystem::exists(p)) return p;
+  }
+  if (const char* path = std::getenv("PATH")) {
+    const std::string s = path;
+    for (std::size_t a = 0, b; a <= s.size(); a = b + 1) {
+      b = s.find(':', a);
+      if (b == std::string::npos) b = s.size();
+      const std::string p = s.substr(a, b - a) + "/node";
+      if (std::filesystem::exists(p)) return p;
+    }
+  }
+  return {};
+}
+
+std::string js_clients_missing() {
+  if (find_node().empty()) return "Node.js not found: the tests of tests/js need `node` on PATH";
+  if (!std::filesystem::exists(source_path("tests/js/node_modules/@foxglove"))) {
+    return "tests/js/node_modules missing: run `npm ci` in tests/js (tools/test.sh does)";
+  }
+  return {};
+}
+
 DdsIsolation isolate_dds() {
   std::string name = "chassis";
   if (const auto* info = ::testing::UnitTest::GetInstance()->current_test_info()) {

@@ -45,3 +45,4 @@ chassis_test(dds_config_test SOURCES dds_config_test.cpp LIBS chassis_launcher c
              chassis::test_support)
 chassis_test(systemd_units_test SOURCES systemd_units_test.cpp LIBS chassis_launcher chassis::test_support)
 chassis_test(status_test SOURCES status_test.cpp LIBS chassis_status chassis::test_support)
+chassis_test(bridge_test SOURCES bridge_test.cpp LIBS chassis_bridge_core chassis::service)

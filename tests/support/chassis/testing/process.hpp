@@ -62,6 +62,13 @@ std::string bin(std::string_view name);
 // Absolute path of a test helper executable (build/tests/<name>).
 std::string test_bin(std::string_view name);
 
+// Node.js for the tests that run the JS clients of tests/js: /usr/bin,
+// /usr/local/bin, then PATH; empty when there is none.
+std::string find_node();
+// Why the JS clients cannot run (no Node.js, or tests/js/node_modules not
+// installed: tools/test.sh runs `npm ci` there); empty when they can.
+std::string js_clients_missing();
+
 // Absolute path of a file in the source tree (deploy/vehicles/table1.yaml).
 std::string source_path(std::string_view relative);
 
