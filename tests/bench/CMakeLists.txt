@@ -34,3 +34,16 @@ chassis_executable(can_gateway_bench SOURCES can_gateway_bench.cpp LIBS chassis_
 target_compile_definitions(can_gateway_bench PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 chassis_executable(can_latency SOURCES can_latency.cpp LIBS chassis_can_gateway chassis::dds chassis::service chassis::core)
 target_compile_definitions(can_latency PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The Foxglove bridge's forwarding rate and added latency beside a counting
+# subscriber and the recorder; see docs/benchmarks.md. Its WebSocket client is
+# websocketpp, compiled as C++17 (services/bridge/ws_server.hpp says why).
+find_package(nlohmann_json 3 REQUIRED)
+add_library(chassis_bench_ws_client STATIC ws_client.cpp)
+set_target_properties(chassis_bench_ws_client PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
+target_compile_options(chassis_bench_ws_client PRIVATE -Wall -Wextra -Wpedantic $<$<BOOL:${CHASSIS_WERROR}>:-Werror>)
+target_link_libraries(chassis_bench_ws_client PRIVATE Threads::Threads)
+chassis_executable(bridge_bench SOURCES bridge_bench.cpp
+                   LIBS chassis_bench_ws_client chassis::dds chassis::mcap chassis::core chassis::test_support
+                        nlohmann_json::nlohmann_json)
+add_dependencies(bridge_bench bridge logger)
