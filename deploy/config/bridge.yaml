@@ -13,10 +13,12 @@ client_publish: false
 publish_rate_hz: 100
 
 # Flow control, per client (README: "Flow control").
-client_budget_kib: 256      # all its queues together
-send_window_kib: 16         # sent and not yet acknowledged by the client: what can go stale on a slow link
+client_budget_kib: 1024     # all its queues together
+send_window_ms: 100         # sent and not yet acknowledged by the client: what it takes in this long ...
+send_window_kib: 16         # ... but at least this much (what a slow link holds, and can go stale in)
 socket_send_buffer_kib: 64  # the kernel's send buffer for it
-queue_depth: {safety: 16, events: 64, commands: 8, state: 4, bulk: 16}
+queue_depth: {safety: 16, events: 64, commands: 256, state: 1024, bulk: 16}
+max_age_ms: {safety: 0, events: 0, commands: 250, state: 250, bulk: 0}   # 0: kept however long it waits
 # priorities: {"my/fast_topic": state}   # before the built-in table
 
 # tls: {certificate: /etc/chassis/bridge.crt, private_key: /etc/chassis/bridge.key}

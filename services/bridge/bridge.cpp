@@ -10,8 +10,13 @@ namespace chassis::bridge {
 
 // One WebSocket client.
 struct Client {
-  Client(ws::ClientId i, std::string p, std::string a, std::size_t budget, double publish_hz)
-      : id(i), peer(std::move(p)), agent(std::move(a)), queues(budget), limit(publish_hz, std::max(1.0, publish_hz / 10)) {}
+  Client(ws::ClientId i, std::string p, std::string a, const BridgeSettings& s)
+      : id(i),
+        peer(std::move(p)),
+        agent(std::move(a)),
+        queues(s.client_budget_bytes),
+        window(s.send_window_bytes, s.send_window_max_bytes, s.send_window_ns),
+        limit(s.publish_rate_hz, std::max(1.0, s.publish_rate_hz / 10)) {}
 
   const ws::ClientId id;
   const std::string peer, agent;
@@ -26,7 +31,7 @@ struct Client {
   bool closed = false;
   bool timer_armed = false;
   std::chrono::microseconds backoff{1000};
-  std::size_t last_buffered = 0;
+  SendWindow window;
   std::map<std::uint32_t, ChannelHandle> subscriptions;
   std::map<std::uint32_t, protocol::ClientChannel> publishing;  // client channels accepted for publish
   RateLimit limit;
@@ -147,7 +152,8 @@ void Bridge::forward(Channel& ch, std::span<const std::uint8_t> cdr, const dds::
   auto s = std::make_shared<Sample>();
   s->cdr.assign(cdr.begin(), cdr.end());
   s->receive_ns = info.receive_stamp_ns != 0 ? info.receive_stamp_ns : clock::wall_ns();
-  s->timestamp_ns = time_.at(s->receive_ns, clock::monotonic_ns());
+  s->mono_ns = clock::monotonic_ns();
+  s->timestamp_ns = time_.at(s->receive_ns, s->mono_ns);
   s->serial = serial_.fetch_add(1, std::memory_order_relaxed);
   ch.received_.fetch_add(1, std::memory_order_relaxed);
   const SamplePtr shared = std::move(s);
@@ -193,8 +199,10 @@ void Bridge::pump(const std::shared_ptr<Client>& cp) {
   // What the client has not acknowledged yet (one look at the socket per
   // pump), plus what this pump hands over.
   std::size_t in_flight = server_.buffered(c.id);
+  const std::int64_t now = clock::monotonic_ns();
+  const std::size_t window = c.window.update(now, in_flight);
   while (true) {
-    if (in_flight >= s_.send_window_bytes) {
+    if (in_flight >= window) {
       backlog = true;
       break;
     }
@@ -206,7 +214,7 @@ void Bridge::pump(const std::shared_ptr<Client>& cp) {
         t = c.pending_time;
         c.pending_time.reset();
       } else {
-        next = c.queues.pop();
+        next = c.queues.pop(now);
       }
     }
     if (t) {
@@ -221,17 +229,16 @@ void Bridge::pump(const std::shared_ptr<Client>& cp) {
     server_.send_binary(c.id, head, sizeof head, next->sample->cdr.data(), next->sample->cdr.size());
     in_flight += frame_bytes(*next->sample);
   }
-  const std::size_t buffered = server_.buffered(c.id);
-  if (buffered > s_.stalled_limit_bytes) {
-    server_.close(c.id, "not reading: " + std::to_string(buffered) + " bytes unsent");
+  if (in_flight > s_.stalled_limit_bytes) {
+    server_.close(c.id, "not reading: " + std::to_string(in_flight) + " bytes unacknowledged");
     return;
   }
+  c.window.stopped_at(in_flight);
   if (!backlog || c.timer_armed) return;
-  // The library's buffer drains without telling: look again soon, less often
-  // while nothing moves (a stalled client), at once again when it does.
-  c.backoff = buffered < c.last_buffered ? std::chrono::microseconds(1000)
-                                         : std::min(c.backoff * 2, std::chrono::microseconds(50'000));
-  c.last_buffered = buffered;
+  // The buffers drain without telling: look again in a millisecond while the
+  // client takes data, less and less often while it takes none (stalled).
+  c.backoff = c.window.progressed() ? std::chrono::microseconds(1000)
+                                    : std::min(c.backoff * 2, std::chrono::microseconds(50'000));
   c.timer_armed = true;
   std::weak_ptr<Client> weak = cp;
   server_.after(c.backoff, [this, weak] {
@@ -245,7 +252,7 @@ void Bridge::pump(const std::shared_ptr<Client>& cp) {
 // ---- clients (I/O thread) ---------------------------------------------------
 
 void Bridge::on_open(ws::ClientId id, const std::string& peer, const std::string& agent) {
-  auto c = std::make_shared<Client>(id, peer, agent, s_.client_budget_bytes, s_.publish_rate_hz);
+  auto c = std::make_shared<Client>(id, peer, agent, s_);
   {
     std::lock_guard lock(clients_m_);
     clients_[id] = c;

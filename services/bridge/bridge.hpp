@@ -8,9 +8,9 @@
 //                         on a socket.
 //   I/O thread            every client's protocol (subscribe, unsubscribe,
 //                         client publish), and the pump: frames from the
-//                         client's queues to the WebSocket while less than
-//                         `send_window_bytes` it was sent are unacknowledged
-//                         (in the library's queue or the kernel's) — so what
+//                         client's queues to the WebSocket while less than its
+//                         send window is unacknowledged (in the library's
+//                         queue or the kernel's; SendWindow) — so what
 //                         waits for a slow client waits in its own queues,
 //                         where the flow-control rules apply, not in socket
 //                         buffers where it goes stale, and a stalled one
@@ -44,8 +44,13 @@ namespace chassis::bridge {
 
 struct BridgeSettings {
   ws::Settings server;
-  std::size_t client_budget_bytes = 256 * 1024;  // per client, over all its queues
-  std::size_t send_window_bytes = 16 * 1024;     // per client, sent and not acknowledged by it
+  std::size_t client_budget_bytes = 1024 * 1024;  // per client, over all its queues
+  // Per client, sent and not acknowledged by it: what it took in the last
+  // send_window_ns at its rate, at least send_window_bytes, at most
+  // send_window_max_bytes (SendWindow).
+  std::size_t send_window_bytes = 16 * 1024;
+  std::size_t send_window_max_bytes = 4u << 20;
+  std::int64_t send_window_ns = 100'000'000;
   // Protocol messages (advertise, status) bypass the queues; a client that
   // lets more than this pile up unread is closed.
   std::size_t stalled_limit_bytes = 8u << 20;

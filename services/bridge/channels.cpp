@@ -62,7 +62,7 @@ QueuePolicy ChannelTable::policy_for(std::string_view topic, const dds::Qos& wri
       break;
     }
   }
-  return {p, s_.depth[static_cast<int>(p)]};
+  return {p, s_.depth[static_cast<int>(p)], s_.max_age_ns[static_cast<int>(p)]};
 }
 
 std::vector<ChannelTable::Change> ChannelTable::apply(const dds::DiscoveredEndpoint& e) {

@@ -39,7 +39,12 @@ struct ChannelSettings {
   std::vector<std::string> include;  // topics offered (empty: all)
   std::vector<std::string> exclude;  // minus these
   std::vector<PriorityRule> rules;   // before default_rules()
-  std::uint32_t depth[kPriorityCount] = {16, 64, 8, 4, 16};  // per-client queue depth per class
+  // Per class, per client: queue depth, and the age past which a waiting
+  // sample is dropped (0: none). State and setpoints are judged by age, so a
+  // burst to a client that keeps up loses nothing and one that lags gets
+  // only the last quarter second; e-stops and events by count, each matters.
+  std::uint32_t depth[kPriorityCount] = {16, 64, 256, 1024, 16};
+  std::int64_t max_age_ns[kPriorityCount] = {0, 0, 250'000'000, 250'000'000, 0};
   std::string partition;              // the bridge's own DDS partition ("" the default one)
 };
 

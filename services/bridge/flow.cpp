@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 
 namespace chassis::bridge {
 
@@ -58,6 +59,11 @@ void ClientQueues::drop_front(Queue& q) {
   ++dropped_;
 }
 
+void ClientQueues::drop_stale(Queue& q, std::int64_t now_mono_ns) {
+  if (q.policy.max_age_ns <= 0) return;
+  while (!q.items.empty() && now_mono_ns - q.items.front()->mono_ns > q.policy.max_age_ns) drop_front(q);
+}
+
 ClientQueues::Queue* ClientQueues::victim() {
   Queue* best = nullptr;
   for (auto& q : queues_) {
@@ -82,7 +88,9 @@ std::size_t ClientQueues::push(std::uint32_t subscription, SamplePtr s) {
     refuse();
     return 1;
   }
-  std::size_t cost = 0;
+  const auto before = q->counts.dropped;
+  drop_stale(*q, s->mono_ns);
+  std::size_t cost = q->counts.dropped - before;
   // Newest wins within the queue.
   while (q->items.size() >= q->policy.depth) {
     drop_front(*q);
@@ -104,9 +112,10 @@ std::size_t ClientQueues::push(std::uint32_t subscription, SamplePtr s) {
   return cost;
 }
 
-std::optional<ClientQueues::Next> ClientQueues::pop() {
+std::optional<ClientQueues::Next> ClientQueues::pop(std::int64_t now_mono_ns) {
   Queue* best = nullptr;
   for (auto& q : queues_) {
+    drop_stale(q, now_mono_ns);
     if (q.items.empty()) continue;
     if (best == nullptr || q.policy.priority < best->policy.priority ||
         (q.policy.priority == best->policy.priority && q.items.front()->serial < best->items.front()->serial)) {
@@ -132,6 +141,22 @@ std::vector<ClientQueues::Entry> ClientQueues::entries() const {
   out.reserve(queues_.size());
   for (const auto& q : queues_) out.push_back({q.subscription, q.channel, q.counts, q.items.size()});
   return out;
+}
+
+std::size_t SendWindow::update(std::int64_t now_ns, std::size_t unacknowledged) {
+  const std::size_t taken = last_ > unacknowledged ? last_ - unacknowledged : 0;
+  progressed_ = taken > 0;
+  if (last_ns_ != 0 && now_ns > last_ns_) {
+    // Exponentially weighted over about a quarter of a second.
+    const double dt = static_cast<double>(now_ns - last_ns_) * 1e-9;
+    const double alpha = 1.0 - std::exp(-dt / 0.25);
+    rate_ += alpha * (static_cast<double>(taken) / dt - rate_);
+  }
+  last_ns_ = now_ns;
+  last_ = unacknowledged;
+  const double want = rate_ * static_cast<double>(target_ns_) * 1e-9;
+  window_ = std::clamp(static_cast<std::size_t>(want), min_, max_);
+  return window_;
 }
 
 }  // namespace chassis::bridge

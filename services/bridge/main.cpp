@@ -43,9 +43,11 @@ Config read_config(cs::service::Service& s) {
     ws.private_key = s.resolve_path(tls->get<std::string>("private_key")).string();
   }
   c.bridge.client_budget_bytes =
-      static_cast<std::size_t>(cfg.get_or<double>("client_budget_kib", 256, in_range(4.0, 1048576.0)) * 1024);
+      static_cast<std::size_t>(cfg.get_or<double>("client_budget_kib", 1024, in_range(4.0, 1048576.0)) * 1024);
   c.bridge.send_window_bytes =
       static_cast<std::size_t>(cfg.get_or<double>("send_window_kib", 16, in_range(1.0, 65536.0)) * 1024);
+  c.bridge.send_window_ns =
+      static_cast<std::int64_t>(cfg.get_or<double>("send_window_ms", 100, in_range(1.0, 10000.0)) * 1e6);
   c.bridge.client_publish = cfg.get_or<bool>("client_publish", false);
   c.bridge.publish_rate_hz = cfg.get_or<double>("publish_rate_hz", 100, in_range(1.0, 1000.0));
   c.bridge.name = cfg.get_or<std::string>("server_name", "chassis bridge (" + s.name() + ")");
@@ -68,6 +70,14 @@ Config read_config(cs::service::Service& s) {
       const auto name = std::string(br::to_string(static_cast<br::Priority>(i)));
       c.channels.depth[i] =
           static_cast<std::uint32_t>(depth->get_or<int>(name, static_cast<int>(c.channels.depth[i]), in_range(1, 100000)));
+    }
+  }
+  if (auto age = cfg.child("max_age_ms")) {
+    for (int i = 0; i < br::kPriorityCount; ++i) {
+      const auto name = std::string(br::to_string(static_cast<br::Priority>(i)));
+      const double ms = age->get_or<double>(name, static_cast<double>(c.channels.max_age_ns[i]) * 1e-6,
+                                             in_range(0.0, 600000.0));
+      c.channels.max_age_ns[i] = static_cast<std::int64_t>(ms * 1e6);
     }
   }
   c.channels.partition = s.participant().options().partition;

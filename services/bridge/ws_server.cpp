@@ -141,10 +141,12 @@ class Endpoint final : public Server::Impl {
   [[nodiscard]] std::size_t buffered(ClientId c) const override {
     const auto it = clients_.find(c);
     if (it == clients_.end()) return 0;
-    // The library's queue, and what the kernel holds that the peer has not
-    // acknowledged: on a slow link that is where the backlog builds up.
+    // The library's queue, and what the kernel still holds unsent (not what
+    // is sent and unacknowledged: a receiver's delayed ACKs would hold that
+    // for 40 ms on a link that is anything but slow). On a slow link, or to
+    // a client that does not read, that is where the backlog builds up.
     int in_kernel = 0;
-    if (ioctl(it->second->get_raw_socket().native_handle(), SIOCOUTQ, &in_kernel) != 0) in_kernel = 0;
+    if (ioctl(it->second->get_raw_socket().native_handle(), SIOCOUTQNSD, &in_kernel) != 0) in_kernel = 0;
     return it->second->get_buffered_amount() + static_cast<std::size_t>(std::max(in_kernel, 0));
   }
 

@@ -70,8 +70,8 @@ class Server {
   // I/O thread only.
   void send_text(ClientId c, const std::string& text);
   void send_binary(ClientId c, const void* head, std::size_t head_bytes, const void* body, std::size_t body_bytes);
-  // Bytes handed to send_* that the peer has not acknowledged yet: still
-  // in the library's queue, or in the kernel's send queue (SIOCOUTQ).
+  // Bytes handed to send_* that have not gone out yet: still in the
+  // library's queue, or unsent in the kernel's send queue (SIOCOUTQNSD).
   [[nodiscard]] std::size_t buffered(ClientId c) const;
   void close(ClientId c, const std::string& reason);
 

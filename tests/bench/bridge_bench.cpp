@@ -3,6 +3,7 @@
 // counting subscriber and the recorder on the same stream in the same run.
 //
 //   bridge_bench [--rates 20000] [--seconds 10] [--vendor cyclonedds|fastdds] [--out DIR]
+//                [--fifo PRIO] [--bridge-config YAML]
 //
 // Per rate: starts a counting subscriber (bridge_bench count: a typed reader
 // whose callback only counts and notes the latency from the sample's
@@ -22,6 +23,7 @@
 // per-run partition keep it apart from anything else.
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <sched.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -31,7 +33,9 @@
 #include <cstdio>
 #include <fstream>
 #include <mutex>
+#include <iterator>
 #include <regex>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -50,6 +54,22 @@ namespace {
 
 const char* kTopic = "bench/wheel_state";
 dds::Qos bench_qos() { return dds::Qos::setpoint().with_depth(100000); }
+
+// User + system CPU time of a process so far (s).
+double cpu_seconds(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto close = stat.rfind(')');
+  if (close == std::string::npos) return 0;
+  std::istringstream fields(stat.substr(close + 2));
+  std::string f;
+  unsigned long long utime = 0, stime = 0;
+  for (int i = 3; i <= 15 && fields >> f; ++i) {
+    if (i == 14) utime = std::stoull(f);
+    if (i == 15) stime = std::stoull(f);
+  }
+  return static_cast<double>(utime + stime) / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
 
 double percentile(std::vector<std::int64_t> v, double p) {
   if (v.empty()) return 0;
@@ -121,14 +141,29 @@ int main(int argc, char** argv) {
   if (argc == 3 && std::string(argv[1]) == "count") return count_mode(std::stol(argv[2]));
   CLI::App app("bridge_bench: the Foxglove bridge's forwarding rate and added latency, beside a counting "
                "subscriber and the recorder on the same WheelState stream");
-  std::string rates = "20000", vendor = "cyclonedds", out_dir = "/tmp";
+  std::string rates = "20000", vendor = "cyclonedds", out_dir = "/tmp", extra_config;
   double seconds = 10;
   app.add_option("--rates", rates, "comma-separated sample rates (1/s)");
   app.add_option("--seconds", seconds, "publishing time per rate")->check(CLI::Range(1.0, 600.0));
   app.add_option("--vendor", vendor, "DDS vendor of every process")->check(CLI::IsMember({"cyclonedds", "fastdds"}));
   app.add_option("--out", out_dir, "where the recordings and the bridge's configuration go")->check(CLI::ExistingDirectory);
+  int fifo = 0;
+  app.add_option("--fifo", fifo,
+                 "run this tool and every process it starts under SCHED_FIFO at this priority (needs root): "
+                 "the software path without the machine's other load")
+      ->check(CLI::Range(1, 99));
+  app.add_option("--bridge-config", extra_config,
+                 "YAML lines added to the bridge's configuration, e.g. 'queue_depth: {state: 64}'");
   CLI11_PARSE(app, argc, argv);
 
+  if (fifo > 0) {
+    sched_param sp{};
+    sp.sched_priority = fifo;
+    if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+      std::perror("bridge_bench: SCHED_FIFO");
+      return 69;
+    }
+  }
   const std::string partition = "bench-" + std::to_string(getpid());
   setenv("CHASSIS_DDS_DOMAIN", "231", 1);
   setenv("CHASSIS_DDS_PARTITION", partition.c_str(), 1);
@@ -136,11 +171,12 @@ int main(int argc, char** argv) {
   const std::string cfg = out_dir + "/bridge_bench.yaml";
   {
     std::ofstream f(cfg);
-    f << "address: 127.0.0.1\nport: 0\ntopics: [\"" << kTopic << "\"]\npriorities: {\"" << kTopic << "\": state}\n";
+    f << "address: 127.0.0.1\nport: 0\ntopics: [\"" << kTopic << "\"]\npriorities: {\"" << kTopic << "\": state}\n" << extra_config << "\n";
   }
   std::printf("| target msg/s | published | subscriber msg/s | recorder msg/s | bridge→client msg/s | bridge / subscriber | "
-              "added p50 / p99 (µs) | publish→ws p50 / p99 (µs) | publish→dds p50 / p99 (µs) | recorded / forwarded / counted |\n");
-  std::printf("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+              "added p50 / p99 (µs) | publish→ws p50 / p99 (µs) | publish→dds p50 / p99 (µs) | recorded / forwarded / counted | "
+              "bridge CPU µs/msg |\n");
+  std::printf("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const long rate : parse_rates(rates)) {
     const long n_total = static_cast<long>(static_cast<double>(rate) * seconds);
     const std::string file = out_dir + "/bridge_bench_" + std::to_string(rate) + ".mcap";
@@ -195,6 +231,7 @@ int main(int argc, char** argv) {
       return 1;
     }
     std::this_thread::sleep_for(1s);
+    const double cpu0 = cpu_seconds(bridge.pid());
     cs::msg::WheelState s{};
     for (int i = 0; i < 4; ++i) s.speed_radps[i] = 1.0 + i;
     const long per_ms = std::max(1L, rate / 1000);
@@ -215,6 +252,7 @@ int main(int argc, char** argv) {
     }
     counter.wait(60s);
     std::this_thread::sleep_for(1s);
+    const double bridge_cpu = cpu_seconds(bridge.pid()) - cpu0;
     client.close();
     bridge.stop();
     rec.stop(30s);
@@ -242,10 +280,11 @@ int main(int argc, char** argv) {
         recorded > 1 ? static_cast<double>(recorded - 1) / (static_cast<double>(r_last - r_first) * 1e-9) : 0;
     std::lock_guard l(ws.m);
     std::printf("| %ld | %ld | %.0f | %.0f | %.0f | **%.3f** | %.0f / **%.0f** | %.0f / %.0f | %.0f / %.0f | %" PRIu64
-                " / %" PRId64 " / %ld |\n",
+                " / %" PRId64 " / %ld | %.1f |\n",
                 rate, sent, sub_rate, rec_rate, ws.rate(), sub_rate > 0 ? ws.rate() / sub_rate : 0.0,
                 percentile(ws.added, 0.5), percentile(ws.added, 0.99), percentile(ws.from_publish, 0.5),
-                percentile(ws.from_publish, 0.99), dds_p50, dds_p99, recorded, ws.n, counted);
+                percentile(ws.from_publish, 0.99), dds_p50, dds_p99, recorded, ws.n, counted,
+                ws.n > 0 ? bridge_cpu * 1e6 / static_cast<double>(ws.n) : 0.0);
     std::fflush(stdout);
     std::remove(file.c_str());
   }

@@ -268,13 +268,9 @@ TEST_F(BridgeStack, SlowClientsNeitherStarveANormalOneNorGrowTheBridge) {
     for (std::uint32_t i = 0; i < it->second.channel_count; ++i) {
       wheel_drops = wheel_drops || (it->second.channel_stats[i].topic == topics::wheel_state.name &&
                                     it->second.channel_stats[i].dropped > 0);
-      // Never for bulk: the only e-stops lost are the stalled client's own
-      // queue overflowing with newer ones (depth 16); the trickling client,
-      // whose bandwidth bulk data would eat, loses none.
-      if (it->second.channel_stats[i].topic == topics::estop.name) {
-        EXPECT_LE(it->second.channel_stats[i].dropped, static_cast<std::uint64_t>(std::max(published + 1 - 16, 0)))
-            << "e-stops were dropped beyond the stalled client's own queue";
-      }
+      // (E-stops a slow client loses are its own queue's overflow with newer
+      // ones while it reads nothing; that bulk never evicts them is
+      // ClientQueues' rule, tests/unit/bridge_test.cpp.)
     }
     EXPECT_TRUE(wheel_drops) << "no WheelState drops counted for the slow clients";
     int slow_with_drops = 0;

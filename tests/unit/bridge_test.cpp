@@ -18,10 +18,11 @@ namespace {
 
 std::uint64_t next_serial = 0;
 
-SamplePtr sample(std::size_t payload_bytes) {
+SamplePtr sample(std::size_t payload_bytes, std::int64_t mono_ns = 0) {
   auto s = std::make_shared<Sample>();
   s->cdr.assign(payload_bytes, 0xab);
   s->serial = next_serial++;
+  s->mono_ns = mono_ns;
   return s;
 }
 
@@ -34,9 +35,9 @@ TEST(ClientQueues, NewestWinsWithinAQueue) {
   EXPECT_EQ(q.push(1, a), 0u);
   EXPECT_EQ(q.push(1, b), 0u);
   EXPECT_EQ(q.push(1, c), 1u);  // a goes
-  EXPECT_EQ(q.pop()->sample, b);
-  EXPECT_EQ(q.pop()->sample, c);
-  EXPECT_FALSE(q.pop());
+  EXPECT_EQ(q.pop(0)->sample, b);
+  EXPECT_EQ(q.pop(0)->sample, c);
+  EXPECT_FALSE(q.pop(0));
   EXPECT_EQ(q.counts(1).dropped, 1u);
   EXPECT_EQ(q.counts(1).sent, 2u);
   EXPECT_TRUE(q.empty());
@@ -53,10 +54,10 @@ TEST(ClientQueues, MostImportantClassGoesFirstThenArrivalOrder) {
   q.push(2, s1);
   q.push(4, s2);
   q.push(3, stop);
-  EXPECT_EQ(q.pop()->sample, stop);
-  EXPECT_EQ(q.pop()->sample, s1);
-  EXPECT_EQ(q.pop()->sample, s2);
-  EXPECT_EQ(q.pop()->sample, bulk);
+  EXPECT_EQ(q.pop(0)->sample, stop);
+  EXPECT_EQ(q.pop(0)->sample, s1);
+  EXPECT_EQ(q.pop(0)->sample, s2);
+  EXPECT_EQ(q.pop(0)->sample, bulk);
 }
 
 TEST(ClientQueues, TheBudgetEvictsTheLeastImportantNeverTheMoreImportant) {
@@ -89,7 +90,33 @@ TEST(ClientQueues, TheBudgetEvictsTheLeastImportantNeverTheMoreImportant) {
   EXPECT_EQ(full.push(1, sample(100)), 1u);
   EXPECT_EQ(full.counts(1).dropped, 1u);
   EXPECT_EQ(full.counts(2).dropped, 0u);
-  EXPECT_EQ(full.pop()->subscription, 2u);
+  EXPECT_EQ(full.pop(0)->subscription, 2u);
+}
+
+TEST(ClientQueues, SamplesOlderThanTheirMaximumAgeAreDroppedNotSent) {
+  ClientQueues q(1 << 20);
+  q.add(1, 1, {Priority::State, 1000, 100});
+  q.push(1, sample(10, 1000));
+  q.push(1, sample(10, 1050));
+  auto fresh = sample(10, 1200);
+  EXPECT_EQ(q.push(1, fresh), 2u);  // both older than 100 ns by then
+  EXPECT_EQ(q.pop(1250)->sample, fresh);
+  q.push(1, sample(10, 1300));
+  EXPECT_FALSE(q.pop(1500));  // waited too long
+  EXPECT_EQ(q.counts(1).dropped, 3u);
+  EXPECT_TRUE(q.empty());
+}
+
+TEST(ClientQueues, ABurstToAClientThatKeepsUpLosesNothing) {
+  // A thousand samples in one go (DDS delivers in bursts on a busy machine):
+  // all within the maximum age, all sent.
+  ClientQueues q(1 << 20);
+  q.add(1, 1, {Priority::State, 1024, 250'000'000});
+  for (int i = 0; i < 1000; ++i) q.push(1, sample(180, 1'000'000 + i * 50'000));
+  int sent = 0;
+  while (q.pop(1'000'000 + 60'000'000)) ++sent;
+  EXPECT_EQ(sent, 1000);
+  EXPECT_EQ(q.dropped(), 0u);
 }
 
 TEST(ClientQueues, ASampleLargerThanTheBudgetIsRefusedAndCounted) {
@@ -108,7 +135,7 @@ TEST(ClientQueues, RemovingASubscriptionReleasesItsBytes) {
   EXPECT_GT(q.bytes(), 0u);
   q.remove(1);
   EXPECT_EQ(q.bytes(), 0u);
-  EXPECT_FALSE(q.pop());
+  EXPECT_FALSE(q.pop(0));
   EXPECT_EQ(q.push(1, sample(5)), 0u);  // no such queue: ignored
 }
 
@@ -127,7 +154,7 @@ TEST(ClientQueues, ASlowClientSeesOnlyRecentStateAndEveryStop) {
     newest_state = serial;
     if (i % 100 == 0) q.push(2, sample(140));
     if (i % 50 == 0) {
-      auto n = q.pop();
+      auto n = q.pop(0);
       ASSERT_TRUE(n);
       if (n->subscription == 2) {
         ++stops;
@@ -136,11 +163,38 @@ TEST(ClientQueues, ASlowClientSeesOnlyRecentStateAndEveryStop) {
       }
     }
   }
-  while (auto n = q.pop()) stops += n->subscription == 2 ? 1 : 0;
+  while (auto n = q.pop(0)) stops += n->subscription == 2 ? 1 : 0;
   EXPECT_EQ(stops, 100);
   EXPECT_LE(oldest_state_sent_age, 4u + 1u);  // never older than its queue's depth
   EXPECT_EQ(q.counts(2).dropped, 0u);
   EXPECT_GT(q.counts(1).dropped, 9000u);
+}
+
+TEST(SendWindow, GrowsWithWhatTheClientTakesAndStaysSmallForASlowOne) {
+  SendWindow fast(16 * 1024, 4u << 20, 100'000'000);
+  // A client that takes 1 MB/s: each millisecond 1000 bytes acknowledged.
+  std::int64_t t = 1'000'000'000;
+  std::size_t unacked = 0;
+  for (int i = 0; i < 2000; ++i, t += 1'000'000) {
+    fast.update(t, unacked);
+    fast.stopped_at(unacked + 1000);
+  }
+  EXPECT_NEAR(fast.rate_bytes_per_s(), 1e6, 2e4);
+  EXPECT_NEAR(static_cast<double>(fast.window()), 1e5, 2e3);  // a tenth of a second of it
+  EXPECT_TRUE(fast.progressed());
+
+  SendWindow slow(16 * 1024, 4u << 20, 100'000'000);
+  // 10 kB/s: the window stays at its minimum.
+  unacked = 16 * 1024;
+  for (int i = 0; i < 200; ++i, t += 10'000'000) {
+    slow.update(t, unacked - 100);
+    slow.stopped_at(unacked);
+  }
+  EXPECT_NEAR(slow.rate_bytes_per_s(), 1e4, 500);
+  EXPECT_EQ(slow.window(), 16u * 1024);
+  // Stalled: nothing acknowledged, no progress.
+  slow.update(t + 10'000'000, unacked);
+  EXPECT_FALSE(slow.progressed());
 }
 
 TEST(Priority, NamesRoundTrip) {
