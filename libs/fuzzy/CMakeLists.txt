@@ -3,7 +3,10 @@
 # Evaluation never allocates, so the real-time loop may call it.
 add_library(chassis_fuzzy SHARED
   src/membership.cpp
-  src/engine.cpp
+  src/validate.cpp
+  src/compile.cpp
+  src/evaluate.cpp
+  src/rule_table.cpp
   src/query_table.cpp
   src/rule_text.cpp
   src/yaml.cpp
@@ -15,9 +18,10 @@ target_include_directories(chassis_fuzzy PUBLIC include)
 target_link_libraries(chassis_fuzzy PUBLIC chassis::options chassis::config)
 
 # fuzzy_tool: convert, evaluate and inspect engines from the command line.
-chassis_executable(fuzzy_tool SOURCES tool/fuzzy_tool.cpp LIBS chassis::fuzzy chassis::core)
+chassis_executable(fuzzy_tool SOURCES tool/fuzzy_tool.cpp LIBS chassis::fuzzy chassis::cli chassis::core)
 # GCC 12 vectorises at -O2 only loops that need no epilogue ("very cheap"
 # cost model); the aggregation loops of evaluate() have data-dependent
 # bounds. The dynamic model lets it use SSE2 there: 7.8k instead of 9.1k
 # instructions per inference (callgrind), about 1.5x faster in fuzzy_bench.
-set_source_files_properties(src/engine.cpp PROPERTIES COMPILE_OPTIONS "-fvect-cost-model=dynamic")
+# Only the hot path is built so (evaluate.cpp holds nothing else).
+set_source_files_properties(src/evaluate.cpp PROPERTIES COMPILE_OPTIONS "-fvect-cost-model=dynamic")

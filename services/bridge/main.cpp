@@ -9,6 +9,7 @@
 #include "channels.hpp"
 #include "chassis/config/config.hpp"
 #include "chassis/core/clock.hpp"
+#include "chassis/core/exit_code.hpp"
 #include "chassis/core/log.hpp"
 #include "chassis/service/service.hpp"
 #include "chassis/service/topics.hpp"
@@ -216,7 +217,7 @@ int main(int argc, char** argv) {
       bridge->start();
     } catch (const std::runtime_error& e) {
       cs::log::error("%s", e.what());
-      return cs::service::kExitUnavailable;
+      return cs::exit_code::kUnavailable;
     }
     const std::string scheme = bridge->tls() ? "wss" : "ws", page = bridge->tls() ? "https" : "http";
     cs::log::info("listening on %s://%s:%u (status page %s://%s:%u/), client publish %s", scheme.c_str(),

@@ -21,7 +21,6 @@
 //   publish→dds the same stamp to the counting subscriber's callback.
 // One machine, one clock: CLOCK_REALTIME throughout. Domain 231 and a
 // per-run partition keep it apart from anything else.
-#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <sched.h>
 #include <unistd.h>
@@ -40,7 +39,9 @@
 #include <thread>
 #include <vector>
 
+#include "chassis/cli/cli.hpp"
 #include "chassis/core/clock.hpp"
+#include "chassis/core/exit_code.hpp"
 #include "chassis/dds/dds.hpp"
 #include "chassis/mcap/mcap.hpp"
 #include "chassis/testing/process.hpp"
@@ -122,7 +123,7 @@ int count_mode(long expect) {
   std::printf("count %" PRId64 " %.1f %.1f %.1f\n", t.n, t.rate(), percentile(t.from_publish, 0.5),
               percentile(t.from_publish, 0.99));
   std::fflush(stdout);
-  return 0;
+  return cs::exit_code::kOk;
 }
 
 std::vector<long> parse_rates(const std::string& s) {
@@ -139,29 +140,30 @@ std::vector<long> parse_rates(const std::string& s) {
 
 int main(int argc, char** argv) {
   if (argc == 3 && std::string(argv[1]) == "count") return count_mode(std::stol(argv[2]));
-  CLI::App app("bridge_bench: the Foxglove bridge's forwarding rate and added latency, beside a counting "
-               "subscriber and the recorder on the same WheelState stream");
+  cs::cli::App app("bridge_bench",
+                   "the Foxglove bridge's forwarding rate and added latency, beside a counting subscriber and the "
+                   "recorder on the same WheelState stream",
+                   "Prints one Markdown table row per rate (docs/benchmarks.md, \"Foxglove bridge\").");
   std::string rates = "20000", vendor = "cyclonedds", out_dir = "/tmp", extra_config;
   double seconds = 10;
+  int fifo = 0;
   app.add_option("--rates", rates, "comma-separated sample rates (1/s)");
   app.add_option("--seconds", seconds, "publishing time per rate")->check(CLI::Range(1.0, 600.0));
-  app.add_option("--vendor", vendor, "DDS vendor of every process")->check(CLI::IsMember({"cyclonedds", "fastdds"}));
+  app.add_option("--vendor", vendor, "DDS vendor of every process")->check(cs::cli::one_of({"cyclonedds", "fastdds"}));
   app.add_option("--out", out_dir, "where the recordings and the bridge's configuration go")->check(CLI::ExistingDirectory);
-  int fifo = 0;
   app.add_option("--fifo", fifo,
-                 "run this tool and every process it starts under SCHED_FIFO at this priority (needs root): "
-                 "the software path without the machine's other load")
+                 "run this tool and every process it starts under SCHED_FIFO at this priority (needs root)")
       ->check(CLI::Range(1, 99));
   app.add_option("--bridge-config", extra_config,
                  "YAML lines added to the bridge's configuration, e.g. 'queue_depth: {state: 64}'");
-  CLI11_PARSE(app, argc, argv);
+  if (auto code = app.parse_command_line(argc, argv)) return *code;
 
   if (fifo > 0) {
     sched_param sp{};
     sp.sched_priority = fifo;
     if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
       std::perror("bridge_bench: SCHED_FIFO");
-      return 69;
+      return cs::exit_code::kUnavailable;
     }
   }
   const std::string partition = "bench-" + std::to_string(getpid());
@@ -188,7 +190,7 @@ int main(int argc, char** argv) {
         !bridge.wait_for_output("bridge ready", 20s)) {
       std::fprintf(stderr, "start-up failed\n%s\n%s\n%s\n", counter.output().c_str(), rec.output().c_str(),
                    bridge.output().c_str());
-      return 1;
+      return cs::exit_code::kFailure;
     }
     std::smatch m;
     const std::string bout = bridge.output();
@@ -222,13 +224,13 @@ int main(int argc, char** argv) {
       client.connect(url, "foxglove.websocket.v1");
     } catch (const std::exception& e) {
       std::fprintf(stderr, "%s\n", e.what());
-      return 1;
+      return cs::exit_code::kFailure;
     }
     const auto until = std::chrono::steady_clock::now() + 20s;
     while (w.matched() < 3 && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(10ms);
     if (w.matched() < 3) {
       std::fprintf(stderr, "the publisher matched %d of its 3 readers\n%s\n", w.matched(), bridge.output().c_str());
-      return 1;
+      return cs::exit_code::kFailure;
     }
     std::this_thread::sleep_for(1s);
     const double cpu0 = cpu_seconds(bridge.pid());
@@ -288,5 +290,5 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
     std::remove(file.c_str());
   }
-  return 0;
+  return cs::exit_code::kOk;
 }
