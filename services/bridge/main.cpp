@@ -317,6 +317,6 @@ int main(int argc, char** argv) {
     forwarding.watch_discovery([](const cs::dds::DiscoveredEndpoint&) {});
     readers.clear();
     bridge->stop();
-    return 0;
+    return cs::exit_code::kOk;
   });
 }

@@ -22,12 +22,12 @@ namespace {
 
 using tcp = asio::ip::tcp;
 
-void tune(tcp::socket& s, int send_buffer) {
+template <class Socket>
+void tune(Socket& s, int send_buffer) {
   asio::error_code ec;
   s.set_option(tcp::no_delay(true), ec);  // a sample goes out when it is sent, not 40 ms later
   if (send_buffer > 0) s.set_option(asio::socket_base::send_buffer_size(send_buffer), ec);
 }
-void tune(asio::ssl::stream<tcp::socket>& s, int send_buffer) { tune(s.next_layer(), send_buffer); }
 
 }  // namespace
 
@@ -64,7 +64,10 @@ class Endpoint final : public Server::Impl {
     ws_.set_error_channels(websocketpp::log::elevel::fatal);
     ws_.set_max_message_size(s_.max_message_bytes);
     ws_.set_max_http_body_size(64 * 1024);
-    ws_.set_socket_init_handler([this](websocketpp::connection_hdl, auto& socket) { tune(socket, s_.socket_send_buffer); });
+    // Once the TCP connection exists (the socket init handler runs before
+    // accept, when options cannot be set yet).
+    ws_.set_tcp_pre_init_handler(
+        [this](websocketpp::connection_hdl h) { tune(ws_.get_con_from_hdl(h)->get_raw_socket(), s_.socket_send_buffer); });
     if constexpr (kSecure) {
       ws_.set_tls_init_handler([this](websocketpp::connection_hdl) { return tls_context_; });
     }

@@ -33,10 +33,6 @@ WsClient::WsClient() : impl_(std::make_unique<Impl>()) {
       on_binary(reinterpret_cast<const std::uint8_t*>(p.data()), p.size());
     }
   });
-  ws.set_socket_init_handler([](websocketpp::connection_hdl, asio::ip::tcp::socket& s) {
-    asio::error_code ec;
-    s.set_option(asio::ip::tcp::no_delay(true), ec);
-  });
 }
 
 WsClient::~WsClient() { close(); }

@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "chassis/core/clock.hpp"
+#include "chassis/core/exit_code.hpp"
 #include "chassis/dds/dds.hpp"
 #include "chassis/service/estop.hpp"
 #include "chassis/service/topics.hpp"
@@ -318,6 +319,33 @@ TEST_F(BridgeStack, DuringAReplayTheBridgeRunsOnTheRecordingsClock) {
   EXPECT_EQ(client.wait(40s), 0) << client.output();
   EXPECT_EQ(replay.wait(30s), 0) << replay.output();
   std::printf("%s", client.output().c_str());
+}
+
+TEST_F(BridgeStack, WithTheUsersCertificateItSpeaksTlsAndRefusesABadOne) {
+  const auto key = dir_->path() + "/bridge.key", crt = dir_->path() + "/bridge.crt";
+  const std::string make = "openssl req -x509 -newkey ec -pkeyopt ec_paramgen_curve:P-256 -nodes -keyout " + key +
+                           " -out " + crt + " -subj /CN=127.0.0.1 -addext subjectAltName=IP:127.0.0.1 -days 1 2>/dev/null";
+  ASSERT_EQ(std::system(make.c_str()), 0) << make;
+  const auto cfg = dir_->write("bridge_tls.yaml", "address: 127.0.0.1\nport: 0\ntls: {certificate: " + crt +
+                                                      ", private_key: " + key + "}\n");
+  Process tls({testing::bin("bridge"), "--config", cfg, "--name", "bridge_tls"}, iso_->env());
+  ASSERT_TRUE(tls.wait_for_output("bridge_tls ready", 30s)) << tls.output();
+  EXPECT_NE(tls.output().find("listening on wss://"), std::string::npos) << tls.output();
+  const int port = port_of(tls);
+  Process client({testing::find_node(), js("bridge_client.mjs"), "tls", "wss://127.0.0.1:" + std::to_string(port),
+                  "--ca", crt});
+  EXPECT_EQ(client.wait(30s), 0) << client.output();
+  std::printf("%s", client.output().c_str());
+  tls.stop();
+
+  // A key that is not the certificate's: the bridge says so and does not start.
+  const auto other = dir_->path() + "/other.key";
+  ASSERT_EQ(std::system(("openssl genpkey -algorithm EC -pkeyopt ec_paramgen_curve:P-256 -out " + other + " 2>/dev/null").c_str()), 0);
+  const auto bad = dir_->write("bridge_bad.yaml", "address: 127.0.0.1\nport: 0\ntls: {certificate: " + crt +
+                                                      ", private_key: " + other + "}\n");
+  Process refused({testing::bin("bridge"), "--config", bad, "--name", "bridge_bad"}, iso_->env());
+  EXPECT_EQ(refused.wait(30s), exit_code::kUnavailable) << refused.output();
+  EXPECT_NE(refused.output().find("TLS private key"), std::string::npos) << refused.output();
 }
 
 TEST_F(BridgeStack, ChannelsGoAndComeBackWhenAServiceIsKilledAndRestarted) {

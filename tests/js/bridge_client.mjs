@@ -24,6 +24,9 @@
 //       time messages and the replayed messages' timestamps are on the
 //       recording's clock, inside that span and moving forward, not this
 //       machine's clock.
+//   node bridge_client.mjs tls wss://... --ca FILE
+//       over TLS, trusting only the certificate FILE: the handshake, the
+//       serverInfo, the channels, and the status page over https.
 //   node bridge_client.mjs watch URL [--seconds S]
 //       subscribes to every channel as it is advertised, again after it
 //       comes back; prints `advertise T`, `unadvertise T`, `flowing T N`
@@ -56,8 +59,8 @@ const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 const nowNs = () => BigInt(Date.now()) * 1000000n;
 
 // One connection, with what it learnt.
-function connect(name) {
-  const client = new FoxgloveClient({ ws: new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]) });
+function connect(name, options = {}) {
+  const client = new FoxgloveClient({ ws: new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL], options) });
   const state = { client, channels: new Map(), statuses: [], serverInfo: null, closed: false, times: [] };
   state.opened = new Promise((resolve, reject) => {
     client.on("serverInfo", (info) => {
@@ -394,6 +397,27 @@ async function replay() {
   s.client.close();
 }
 
+async function tls() {
+  const ca = await readFile(opt("--ca"));
+  const s = connect("tls", { ca });
+  await s.opened;
+  await waitFor("no channel advertised over TLS", () => s.channels.size > 0, 10000);
+  const https = await import("node:https");
+  const page = await new Promise((resolve, reject) => {
+    const u = new URL(url.replace(/^wss:/, "https:") + "/status.json");
+    https.get(u, { ca }, (res) => {
+      let body = "";
+      res.on("data", (d) => (body += d));
+      res.on("end", () => resolve({ status: res.statusCode, body }));
+    }).on("error", reject);
+  });
+  if (page.status !== 200) failures.fail(`https status page: HTTP ${page.status}`);
+  const st = JSON.parse(page.body);
+  if (!st.bridge) failures.fail("https status page without the bridge's name");
+  console.log(`OK TLS: ${s.channels.size} channels over wss, status page of ${st.bridge} over https`);
+  s.client.close();
+}
+
 async function watch() {
   const seconds = Number(opt("--seconds", "120"));
   const s = connect("watch");
@@ -446,6 +470,7 @@ try {
   else if (mode === "refused") await refused();
   else if (mode === "watch") await watch();
   else if (mode === "replay") await replay();
+  else if (mode === "tls") await tls();
   else {
     console.error(`unknown mode ${mode}`);
     process.exit(64);
