@@ -45,6 +45,7 @@
 #include "chassis/dds/dds.hpp"
 #include "chassis/mcap/mcap.hpp"
 #include "chassis/testing/process.hpp"
+#include "wheel_stream.hpp"
 #include "ws_client.hpp"
 
 using namespace std::chrono_literals;
@@ -234,24 +235,8 @@ int main(int argc, char** argv) {
     }
     std::this_thread::sleep_for(1s);
     const double cpu0 = cpu_seconds(bridge.pid());
-    cs::msg::WheelState s{};
-    for (int i = 0; i < 4; ++i) s.speed_radps[i] = 1.0 + i;
-    const long per_ms = std::max(1L, rate / 1000);
-    const auto t0 = std::chrono::steady_clock::now();
-    long sent = 0;
-    for (long ms = 0; sent < n_total; ++ms) {
-      for (long k = 0; k < per_ms && sent < n_total; ++k) {
-        s.position_rad[0] = static_cast<double>(sent);
-        w.write(s);
-        ++sent;
-      }
-      std::this_thread::sleep_until(t0 + std::chrono::milliseconds(ms + 1));
-    }
-    for (long k = 0; k < 2000; ++k) {  // the tail: not counted, flushes write batches
-      s.position_rad[0] = static_cast<double>(n_total + k);
-      w.write(s);
-      if (k % 100 == 0) std::this_thread::sleep_for(1ms);
-    }
+    const long sent = n_total;
+    cs::bench::publish_wheel_stream(w, rate, n_total);
     counter.wait(60s);
     std::this_thread::sleep_for(1s);
     const double bridge_cpu = cpu_seconds(bridge.pid()) - cpu0;
@@ -265,21 +250,10 @@ int main(int argc, char** argv) {
     if (const auto at = out.find("count "); at != std::string::npos) {
       std::sscanf(out.c_str() + at, "count %ld %lf %lf %lf", &counted, &sub_rate, &dds_p50, &dds_p99);
     }
-    std::uint64_t recorded = 0, r_first = 0, r_last = 0;
-    try {
-      cs::mcap::Reader r(file);
-      r.read_messages([&](const cs::mcap::MessageView& v) {
-        auto msg = dds::deserialize<cs::msg::WheelState>(v.message.data);
-        if (!msg || msg->position_rad[0] >= static_cast<double>(n_total)) return true;
-        if (recorded++ == 0) r_first = v.message.log_time;
-        r_last = v.message.log_time;
-        return true;
-      });
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "%s\n%s\n", e.what(), rec.output().c_str());
-    }
-    const double rec_rate =
-        recorded > 1 ? static_cast<double>(recorded - 1) / (static_cast<double>(r_last - r_first) * 1e-9) : 0;
+    const auto rec_read = cs::bench::read_wheel_stream(file, n_total);
+    if (rec_read.count == 0) std::fprintf(stderr, "%s\n", rec.output().c_str());
+    const std::uint64_t recorded = rec_read.count;
+    const double rec_rate = rec_read.rate();
     std::lock_guard l(ws.m);
     std::printf("| %ld | %ld | %.0f | %.0f | %.0f | **%.3f** | %.0f / **%.0f** | %.0f / %.0f | %.0f / %.0f | %" PRIu64
                 " / %" PRId64 " / %ld | %.1f |\n",

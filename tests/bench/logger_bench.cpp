@@ -28,6 +28,7 @@
 #include "chassis/dds/dds.hpp"
 #include "chassis/mcap/mcap.hpp"
 #include "chassis/testing/process.hpp"
+#include "wheel_stream.hpp"
 
 using namespace std::chrono_literals;
 namespace cs = chassis;
@@ -124,25 +125,8 @@ int main(int argc, char** argv) {
     const auto until = std::chrono::steady_clock::now() + 20s;
     while (w.matched() < 2 && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(10ms);
     std::this_thread::sleep_for(1s);  // the readers' side of the match settles too
-    cs::msg::WheelState s{};
-    for (int i = 0; i < 4; ++i) s.speed_radps[i] = 1.0 + i;
-    const long per_ms = std::max(1L, rate / 1000);
-    const auto t0 = std::chrono::steady_clock::now();
-    long sent = 0;
-    for (long ms = 0; sent < n_total; ++ms) {
-      for (long k = 0; k < per_ms && sent < n_total; ++k) {
-        s.position_rad[0] = static_cast<double>(sent);
-        w.write(s);
-        ++sent;
-      }
-      std::this_thread::sleep_until(t0 + std::chrono::milliseconds(ms + 1));
-    }
-    const double pub_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    for (long k = 0; k < 2000; ++k) {  // the tail: not counted, flushes batches
-      s.position_rad[0] = static_cast<double>(n_total + k);
-      w.write(s);
-      if (k % 100 == 0) std::this_thread::sleep_for(1ms);
-    }
+    const long sent = n_total;
+    const double pub_s = cs::bench::publish_wheel_stream(w, rate, n_total);
     counter.wait(60s);
     std::this_thread::sleep_for(1s);
     rec.stop(30s);
@@ -151,21 +135,10 @@ int main(int argc, char** argv) {
     const auto out = counter.output();
     const auto at = out.find("count ");
     if (at != std::string::npos) std::sscanf(out.c_str() + at, "count %ld %lld %lld", &counted, &c_first, &c_last);
-    std::uint64_t recorded = 0, r_first = 0, r_last = 0, size = 0;
-    try {
-      cs::mcap::Reader r(file);
-      r.read_messages([&](const cs::mcap::MessageView& v) {
-        auto m = dds::deserialize<cs::msg::WheelState>(v.message.data);
-        if (!m || m->position_rad[0] >= static_cast<double>(n_total)) return true;
-        if (recorded++ == 0) r_first = v.message.log_time;
-        r_last = v.message.log_time;
-        return true;
-      });
-      size = r.file_size();
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "%s\n%s\n", e.what(), rec.output().c_str());
-    }
-    const double rec_rate = recorded > 1 ? static_cast<double>(recorded - 1) / (static_cast<double>(r_last - r_first) * 1e-9) : 0;
+    const auto rec_read = cs::bench::read_wheel_stream(file, n_total);
+    if (rec_read.count == 0) std::fprintf(stderr, "%s\n", rec.output().c_str());
+    const std::uint64_t recorded = rec_read.count, size = rec_read.file_bytes;
+    const double rec_rate = rec_read.rate();
     const double sub_rate = counted > 1 ? static_cast<double>(counted - 1) / (static_cast<double>(c_last - c_first) * 1e-9) : 0;
     std::printf("| %ld | %ld | %.0f | %" PRIu64 " | %.0f | %ld | %.0f | %ld / %ld | %.3f | %.1f MiB |\n", rate, sent,
                 static_cast<double>(sent) / pub_s, recorded, rec_rate, counted, sub_rate, sent - static_cast<long>(recorded),

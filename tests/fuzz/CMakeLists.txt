@@ -18,6 +18,6 @@ if(CHASSIS_FUZZ)
   target_link_options(bridge_client_fuzz PRIVATE -fsanitize=fuzzer)
   set_target_properties(bridge_client_fuzz PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/tests")
 endif()
-chassis_test(bridge_client_fuzz_corpus_test SOURCES bridge_client_fuzz.cpp bridge_client_corpus_test.cpp
-             LIBS chassis_bridge_core)
-target_compile_definitions(bridge_client_fuzz_corpus_test PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+chassis_test(bridge_client_fuzz_corpus_test SOURCES bridge_client_fuzz.cpp replay_test.cpp LIBS chassis_bridge_core)
+target_compile_definitions(bridge_client_fuzz_corpus_test PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  CHASSIS_FUZZ_CORPUS="tests/fuzz/bridge_corpus" CHASSIS_FUZZ_SUITE=BridgeClientFuzzCorpus CHASSIS_FUZZ_MIN_SEEDS=6)
