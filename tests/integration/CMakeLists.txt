@@ -71,6 +71,9 @@ chassis_test(health_test SOURCES health_test.cpp LIBS chassis::dds chassis::serv
              LABELS integration)
 add_dependencies(health_test chassis-launch chassis-status distributor)
 
+# The topic catalog (libs/service) against writers in this process.
+chassis_test(topic_catalog_test SOURCES topic_catalog_test.cpp LIBS chassis::service chassis::dds chassis::test_support LABELS integration)
+
 # The Foxglove bridge on a live sim stack with real clients (Node.js: Foxglove's
 # protocol client and decoders; Chromium for the status page). Its tests share
 # one stack and run in order in one process, so it is one ctest test rather
