@@ -30,8 +30,8 @@ endforeach()
 # no sockets and no DDS readers, unit-tested and fuzzed on their own.
 add_library(chassis_bridge_core STATIC flow.cpp protocol.cpp channels.cpp publish.cpp timebase.cpp)
 target_include_directories(chassis_bridge_core PUBLIC .)
-target_link_libraries(chassis_bridge_core PUBLIC chassis::options chassis::dds chassis::msg nlohmann_json::nlohmann_json
-  PRIVATE chassis::service chassis_logger)
+target_link_libraries(chassis_bridge_core PUBLIC chassis::options chassis::dds chassis::msg chassis::service nlohmann_json::nlohmann_json
+  PRIVATE chassis_logger)
 
 add_library(chassis_bridge STATIC bridge.cpp status_page.cpp ${embedded})
 target_include_directories(chassis_bridge PUBLIC .)

@@ -28,30 +28,13 @@ std::vector<PriorityRule> default_rules() {
   return r;
 }
 
-dds::Qos reader_qos_for(const dds::Qos& w) {
-  dds::Qos q;
-  q.reliability = w.reliability;
-  q.durability = w.durability;
-  q.depth = std::max(w.depth, 16);
-  return q;
-}
-
-bool weaken_to_match(dds::Qos& r, const dds::Qos& w) {
-  bool changed = false;
-  if (r.reliability == dds::Reliability::Reliable && w.reliability != dds::Reliability::Reliable) {
-    r.reliability = dds::Reliability::BestEffort;
-    changed = true;
-  }
-  if (r.durability == dds::Durability::TransientLocal && w.durability != dds::Durability::TransientLocal) {
-    r.durability = dds::Durability::Volatile;
-    changed = true;
-  }
-  return changed;
-}
-
 ChannelTable::ChannelTable(ChannelSettings settings) : s_(std::move(settings)) {
   rules_ = s_.rules;
   for (auto& r : default_rules()) rules_.push_back(std::move(r));
+}
+
+bool ChannelTable::accepts(std::string_view topic) const {
+  return logger::TopicFilter{s_.include, s_.exclude}.accepts(topic);
 }
 
 QueuePolicy ChannelTable::policy_for(std::string_view topic, const dds::Qos& writer_qos) const {
@@ -62,80 +45,48 @@ QueuePolicy ChannelTable::policy_for(std::string_view topic, const dds::Qos& wri
       break;
     }
   }
-  return {p, s_.depth[static_cast<int>(p)], s_.max_age_ns[static_cast<int>(p)]};
+  const auto i = static_cast<int>(p);
+  return {p, s_.depth[i], s_.max_age_ns[i]};
 }
 
-std::vector<ChannelTable::Change> ChannelTable::apply(const dds::DiscoveredEndpoint& e) {
+std::vector<ChannelTable::Change> ChannelTable::apply(service::TopicCatalog::Change change, std::uint32_t index,
+                                                      const service::CatalogTopic& topic) {
+  using C = service::TopicCatalog::Change;
   std::vector<Change> out;
-  if (e.kind != dds::DiscoveredEndpoint::Kind::Writer) return out;
-
-  if (!e.alive) {
-    const auto w = writer_channel_.find(e.guid);
-    if (w == writer_channel_.end()) return out;
-    const auto it = channels_.find(w->second);
-    writer_channel_.erase(w);
-    if (it == channels_.end()) return out;
-    it->second.writers.erase(e.guid);
-    if (it->second.writers.empty()) {
-      out.push_back({Change::Kind::Removed, it->second.info});
-      channels_.erase(it);
-    }
+  const std::uint32_t id = index + 1;
+  if (topic.schema.encoding.empty()) {
+    skipped_.insert(topic.topic + " (" + topic.type_name + ")");
     return out;
   }
-
-  const bool same_partition =
-      s_.partition.empty()
-          ? (e.partitions.empty() || std::find(e.partitions.begin(), e.partitions.end(), "") != e.partitions.end())
-          : std::find(e.partitions.begin(), e.partitions.end(), s_.partition) != e.partitions.end();
-  if (!same_partition) return out;
-  if (!logger::TopicFilter{s_.include, s_.exclude}.accepts(e.topic)) return out;
-
-  std::string_view schema;
-  for (const auto& t : msg::kTopicTypes) {
-    if (t.name == e.type_name) schema = t.idl;
+  auto it = known_.find(id);
+  if (it == known_.end()) {
+    ChannelInfo c;
+    c.id = id;
+    c.topic = topic.topic;
+    c.type_name = topic.type_name;
+    c.schema = std::string(topic.schema.text);
+    c.policy = policy_for(topic.topic, topic.writer_qos);
+    it = known_.emplace(id, std::move(c)).first;
   }
-  if (schema.empty()) {
-    skipped_.insert(e.topic + " (" + e.type_name + ")");
-    return out;
+  it->second.reader_qos = topic.reader_qos;
+  switch (change) {
+    case C::Added:
+    case C::WritersBack:
+      if (live_.insert(id).second) out.push_back({Change::Kind::Added, it->second});
+      break;
+    case C::WritersGone:
+      if (live_.erase(id) > 0) out.push_back({Change::Kind::Removed, it->second});
+      break;
+    case C::ReaderQos:
+      if (live_.contains(id)) out.push_back({Change::Kind::ReaderChanged, it->second});
+      break;
   }
-
-  const std::string key = e.topic + "\n" + e.type_name;
-  auto [id_it, fresh] = ids_.try_emplace(key, next_id_);
-  if (fresh) ++next_id_;
-  const std::uint32_t id = id_it->second;
-  writer_channel_[e.guid] = id;
-
-  auto it = channels_.find(id);
-  if (it == channels_.end()) {
-    Entry entry;
-    entry.info.id = id;
-    entry.info.topic = e.topic;
-    entry.info.type_name = e.type_name;
-    entry.info.schema = std::string(schema);
-    entry.info.writer_qos = e.qos;
-    entry.info.reader_qos = reader_qos_for(e.qos);
-    entry.info.policy = policy_for(e.topic, e.qos);
-    entry.writers.insert(e.guid);
-    it = channels_.emplace(id, std::move(entry)).first;
-    out.push_back({Change::Kind::Added, it->second.info});
-    return out;
-  }
-  it->second.writers.insert(e.guid);
-  if (weaken_to_match(it->second.info.reader_qos, e.qos)) out.push_back({Change::Kind::ReaderChanged, it->second.info});
-  return out;
-}
-
-std::vector<ChannelInfo> ChannelTable::live() const {
-  std::vector<ChannelInfo> out;
-  out.reserve(channels_.size());
-  for (const auto& [id, e] : channels_) out.push_back(e.info);
   return out;
 }
 
 std::optional<ChannelInfo> ChannelTable::find(std::uint32_t id) const {
-  const auto it = channels_.find(id);
-  if (it == channels_.end()) return std::nullopt;
-  return it->second.info;
+  if (!live_.contains(id)) return std::nullopt;
+  return known_.at(id);
 }
 
 }  // namespace chassis::bridge

@@ -1,15 +1,18 @@
 // What the bridge offers its clients: one channel per topic and type that has
-// at least one live writer on the domain, kept up to date from DDS discovery.
+// at least one live writer on the domain. Discovery itself is the topic
+// catalog's (libs/service, chassis/service/topic_catalog.hpp, the one the
+// recorder lists the domain with); this table turns its events into channels.
 //
 // Each channel carries what a Foxglove client needs to decode it without
 // knowing this stack — the type's IDL as an `omgidl` schema, the one the
 // MCAP recordings carry — and what the bridge needs to forward it: the
-// reader QoS that matches every writer, and the flow-control class and
-// queue depth. A channel keeps its id for the life of the bridge, so a
-// service that restarts comes back on the same id (the protocol allows it
-// when topic, encoding and schema are unchanged).
+// reader QoS that matches every writer, and the flow-control class, queue
+// depth and maximum age. A channel keeps its id for the life of the bridge
+// (the catalog's index + 1), so a service that restarts comes back on the
+// same id (the protocol allows it when topic, encoding and schema are
+// unchanged).
 //
-// Not thread-safe: the bridge applies discovery events on one thread.
+// Not thread-safe: the bridge applies the catalog's events on one thread.
 #pragma once
 
 #include <cstdint>
@@ -21,14 +24,15 @@
 #include <vector>
 
 #include "chassis/dds/dds.hpp"
+#include "chassis/service/topic_catalog.hpp"
 #include "flow.hpp"
 
 namespace chassis::bridge {
 
-// Which class and queue depth a topic gets: the first rule whose pattern
-// matches wins ('*' any run of characters, '?' one), then the built-in
-// table of the stack's topics (default_rules()), then the writer's QoS:
-// best-effort is state, anything else bulk.
+// Which class a topic gets: the first rule whose pattern matches wins ('*'
+// any run of characters, '?' one), then the built-in table of the stack's
+// topics (default_rules()), then the writer's QoS: best-effort is state,
+// anything else bulk.
 struct PriorityRule {
   std::string pattern;
   Priority priority = Priority::Bulk;
@@ -45,15 +49,13 @@ struct ChannelSettings {
   // only the last quarter second; e-stops and events by count, each matters.
   std::uint32_t depth[kPriorityCount] = {16, 64, 256, 1024, 16};
   std::int64_t max_age_ns[kPriorityCount] = {0, 0, 250'000'000, 250'000'000, 0};
-  std::string partition;              // the bridge's own DDS partition ("" the default one)
 };
 
 struct ChannelInfo {
   std::uint32_t id = 0;
   std::string topic;
   std::string type_name;
-  std::string schema;  // IDL text
-  dds::Qos writer_qos;  // of the first writer seen
+  std::string schema;   // IDL text
   dds::Qos reader_qos;  // what a reader must ask for to match every writer seen
   QueuePolicy policy;
 };
@@ -62,47 +64,37 @@ class ChannelTable {
  public:
   explicit ChannelTable(ChannelSettings settings);
 
+  // For the catalog's `accepts`: the topics this bridge offers.
+  [[nodiscard]] bool accepts(std::string_view topic) const;
+
   struct Change {
     enum class Kind {
-      Added,          // a first live writer: advertise
+      Added,          // a first live writer, or one again: advertise
       Removed,        // its last writer went away: unadvertise
-      ReaderChanged,  // a writer offers less than the reader asks for: recreate the reader
+      ReaderChanged,  // a writer offers less than the reader asks for: remake the reader
     };
     Kind kind;
     ChannelInfo channel;
   };
-  // Applies one discovery event. Readers are ignored, so are other
-  // partitions, filtered topics and types this build has no IDL for (those
-  // are listed by skipped()).
-  std::vector<Change> apply(const dds::DiscoveredEndpoint& e);
+  // One catalog event about `topic` (catalog index `index`). Types this build
+  // has no IDL for are not offered (they are listed by skipped()).
+  std::vector<Change> apply(service::TopicCatalog::Change change, std::uint32_t index,
+                            const service::CatalogTopic& topic);
 
-  [[nodiscard]] std::vector<ChannelInfo> live() const;
-  [[nodiscard]] std::optional<ChannelInfo> find(std::uint32_t id) const;
+  [[nodiscard]] std::optional<ChannelInfo> find(std::uint32_t id) const;  // live channels only
+  [[nodiscard]] std::size_t live() const { return live_.size(); }
   // Topics seen with a type that has no schema in this build: "topic (type)".
   [[nodiscard]] const std::set<std::string>& skipped() const { return skipped_; }
 
-  // The class and depth a topic offered with `writer_qos` gets.
+  // The class, depth and maximum age of a topic offered with `writer_qos`.
   [[nodiscard]] QueuePolicy policy_for(std::string_view topic, const dds::Qos& writer_qos) const;
 
  private:
-  struct Entry {
-    ChannelInfo info;
-    std::set<std::string> writers;  // GUIDs of the live writers
-  };
   ChannelSettings s_;
-  std::vector<PriorityRule> rules_;  // settings' rules, then the defaults
-  std::map<std::string, std::uint32_t> ids_;  // topic + '\n' + type -> id, never forgotten
-  std::map<std::uint32_t, Entry> channels_;   // by id, present while a writer lives or lived
-  std::map<std::string, std::uint32_t> writer_channel_;  // writer GUID -> channel id
+  std::vector<PriorityRule> rules_;             // settings' rules, then the defaults
+  std::map<std::uint32_t, ChannelInfo> known_;  // every channel ever offered, by id
+  std::set<std::uint32_t> live_;                // those with a live writer now
   std::set<std::string> skipped_;
-  std::uint32_t next_id_ = 1;
 };
-
-// The reader QoS that matches a writer offering `w`: its reliability and
-// durability, deadline and liveliness not requested (the bridge must never be
-// refused for a QoS it does not care about).
-dds::Qos reader_qos_for(const dds::Qos& w);
-// `r` weakened so that it also matches a writer offering `w`; false when `r` matched already.
-bool weaken_to_match(dds::Qos& r, const dds::Qos& w);
 
 }  // namespace chassis::bridge

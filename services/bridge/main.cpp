@@ -12,6 +12,7 @@
 #include "chassis/core/exit_code.hpp"
 #include "chassis/core/log.hpp"
 #include "chassis/service/service.hpp"
+#include "chassis/service/topic_catalog.hpp"
 #include "chassis/service/topics.hpp"
 #include "listener.hpp"
 #include "status_page.hpp"
@@ -81,7 +82,6 @@ Config read_config(cs::service::Service& s) {
       c.channels.max_age_ns[i] = static_cast<std::int64_t>(ms * 1e6);
     }
   }
-  c.channels.partition = s.participant().options().partition;
   c.status_interval = std::chrono::milliseconds(cfg.get_or<int>("status_interval_ms", 1000, in_range(100, 60000)));
   c.time_interval = std::chrono::milliseconds(cfg.get_or<int>("time_interval_ms", 100, in_range(10, 10000)));
   return c;
@@ -226,14 +226,10 @@ int main(int argc, char** argv) {
     std::printf("bridge port %u\n", bridge->port());
     std::fflush(stdout);
 
+    // The domain's topics, as the recorder lists them; the table makes channels of them.
     br::ChannelTable table(cfg.channels);
-    std::mutex discovery_m;
-    std::vector<cs::dds::DiscoveredEndpoint> discovered;
-    forwarding.watch_discovery([&](const cs::dds::DiscoveredEndpoint& e) {
-      if (e.kind != cs::dds::DiscoveredEndpoint::Kind::Writer) return;
-      std::lock_guard l(discovery_m);
-      discovered.push_back(e);
-    });
+    cs::service::TopicCatalog catalog(
+        forwarding, {.accepts = [&table](std::string_view t) { return table.accepts(t); }, .reader_depth = 16});
 
     std::map<std::uint32_t, br::ChannelHandle> channels;
     std::map<std::uint32_t, cs::dds::RawReader> readers;
@@ -244,13 +240,8 @@ int main(int argc, char** argv) {
     s.ready();
 
     while (!s.wait_for_stop(20ms)) {
-      std::vector<cs::dds::DiscoveredEndpoint> found;
-      {
-        std::lock_guard l(discovery_m);
-        found.swap(discovered);
-      }
-      for (const auto& e : found) {
-        for (const auto& change : table.apply(e)) {
+      for (const auto& e : catalog.poll()) {
+        for (const auto& change : table.apply(e.change, e.index, catalog.topic(e.index))) {
           const auto id = change.channel.id;
           using Kind = br::ChannelTable::Change::Kind;
           if (change.kind == Kind::Added) {
@@ -314,7 +305,7 @@ int main(int argc, char** argv) {
         last_report = std::move(r);
       }
     }
-    forwarding.watch_discovery([](const cs::dds::DiscoveredEndpoint&) {});
+    catalog.stop();
     readers.clear();
     bridge->stop();
     return cs::exit_code::kOk;

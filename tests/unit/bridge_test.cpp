@@ -292,36 +292,39 @@ TEST(Protocol, ServerMessagesAreTheSpecificationsJson) {
 
 // ---- channels -----------------------------------------------------------------
 
-dds::DiscoveredEndpoint writer(std::string topic, std::string type, std::string guid, dds::Qos qos, bool alive = true) {
-  dds::DiscoveredEndpoint e;
-  e.kind = dds::DiscoveredEndpoint::Kind::Writer;
-  e.alive = alive;
-  e.topic = std::move(topic);
-  e.type_name = std::move(type);
-  e.qos = qos;
-  e.guid = std::move(guid);
-  return e;
+service::CatalogTopic catalog_topic(std::string topic, std::string type, dds::Qos qos) {
+  service::CatalogTopic t;
+  t.topic = std::move(topic);
+  t.type_name = std::move(type);
+  t.writer_qos = qos;
+  t.reader_qos = qos;
+  t.schema = service::schema_for(t.type_name);
+  t.writers = 1;
+  return t;
 }
+using Catalog = service::TopicCatalog::Change;
 
-TEST(ChannelTable, AChannelLivesWhileAWriterDoesAndKeepsItsId) {
+TEST(ChannelTable, AChannelLivesWhileItsTopicHasWritersAndKeepsItsId) {
   ChannelTable t({});
-  const auto ws = writer("chassis/wheel_state", "chassis::WheelState", "a", dds::Qos::state());
-  auto ch = t.apply(ws);
+  const auto ws = catalog_topic("chassis/wheel_state", "chassis::WheelState", dds::Qos::state());
+  auto ch = t.apply(Catalog::Added, 4, ws);
   ASSERT_EQ(ch.size(), 1u);
   EXPECT_EQ(ch[0].kind, ChannelTable::Change::Kind::Added);
-  const auto id = ch[0].channel.id;
+  EXPECT_EQ(ch[0].channel.id, 5u);
   EXPECT_EQ(ch[0].channel.policy.priority, Priority::State);
+  EXPECT_EQ(ch[0].channel.policy.max_age_ns, 250'000'000);
   EXPECT_NE(ch[0].channel.schema.find("struct WheelState"), std::string::npos);
-  EXPECT_TRUE(t.apply(writer("chassis/wheel_state", "chassis::WheelState", "b", dds::Qos::state())).empty());
-  EXPECT_TRUE(t.apply(writer("chassis/wheel_state", "chassis::WheelState", "a", {}, false)).empty());
-  ch = t.apply(writer("chassis/wheel_state", "chassis::WheelState", "b", {}, false));
+  ASSERT_TRUE(t.find(5));
+  ch = t.apply(Catalog::WritersGone, 4, ws);
   ASSERT_EQ(ch.size(), 1u);
   EXPECT_EQ(ch[0].kind, ChannelTable::Change::Kind::Removed);
-  EXPECT_TRUE(t.live().empty());
-  // The service restarts: new writer, same channel id.
-  ch = t.apply(writer("chassis/wheel_state", "chassis::WheelState", "c", dds::Qos::state()));
+  EXPECT_FALSE(t.find(5));
+  EXPECT_EQ(t.live(), 0u);
+  // The service restarts: the same channel id again.
+  ch = t.apply(Catalog::WritersBack, 4, ws);
   ASSERT_EQ(ch.size(), 1u);
-  EXPECT_EQ(ch[0].channel.id, id);
+  EXPECT_EQ(ch[0].kind, ChannelTable::Change::Kind::Added);
+  EXPECT_EQ(ch[0].channel.id, 5u);
 }
 
 TEST(ChannelTable, ClassesComeFromTheRulesTheTopicTableAndTheQos) {
@@ -335,30 +338,28 @@ TEST(ChannelTable, ClassesComeFromTheRulesTheTopicTableAndTheQos) {
   EXPECT_EQ(t.policy_for("elsewhere/x", dds::Qos::state()).priority, Priority::State);
   EXPECT_EQ(t.policy_for("elsewhere/x", dds::Qos::events()).priority, Priority::Bulk);
   EXPECT_EQ(t.policy_for(topics::estop.name, {}).depth, 16u);
+  EXPECT_EQ(t.policy_for(topics::estop.name, {}).max_age_ns, 0);
 }
 
-TEST(ChannelTable, SkipsUnknownTypesFilteredTopicsAndOtherPartitions) {
+TEST(ChannelTable, TypesWithoutIdlAreNotOfferedAndFiltersApply) {
   ChannelSettings s;
   s.exclude = {"sim/*"};
   ChannelTable t(s);
-  EXPECT_TRUE(t.apply(writer("x/y", "other::Type", "a", {})).empty());
+  EXPECT_TRUE(t.apply(Catalog::Added, 0, catalog_topic("x/y", "other::Type", {})).empty());
   EXPECT_EQ(t.skipped().count("x/y (other::Type)"), 1u);
-  EXPECT_TRUE(t.apply(writer("sim/true_pose", "chassis::Odometry", "b", {})).empty());
-  auto other = writer("chassis/odometry", "chassis::Odometry", "c", {});
-  other.partitions = {"vehicle2"};
-  EXPECT_TRUE(t.apply(other).empty());
+  EXPECT_FALSE(t.accepts("sim/true_pose"));
+  EXPECT_TRUE(t.accepts("chassis/odometry"));
 }
 
-TEST(ChannelTable, AWriterOfferingLessWeakensTheReader) {
+TEST(ChannelTable, AWriterOfferingLessRemakesTheReader) {
   ChannelTable t({});
-  auto ch = t.apply(writer("test/t", "chassis::EStop", "a", dds::Qos::latched()));
-  ASSERT_EQ(ch.size(), 1u);
-  EXPECT_EQ(ch[0].channel.reader_qos.durability, dds::Durability::TransientLocal);
-  ch = t.apply(writer("test/t", "chassis::EStop", "b", dds::Qos::state()));
+  auto topic = catalog_topic("test/t", "chassis::EStop", dds::Qos::latched());
+  ASSERT_EQ(t.apply(Catalog::Added, 0, topic).size(), 1u);
+  topic.reader_qos.durability = dds::Durability::Volatile;
+  const auto ch = t.apply(Catalog::ReaderQos, 0, topic);
   ASSERT_EQ(ch.size(), 1u);
   EXPECT_EQ(ch[0].kind, ChannelTable::Change::Kind::ReaderChanged);
-  EXPECT_EQ(ch[0].channel.reader_qos.reliability, dds::Reliability::BestEffort);
-  EXPECT_EQ(ch[0].channel.reader_qos.durability, dds::Durability::Volatile);
+  EXPECT_EQ(t.find(1)->reader_qos.durability, dds::Durability::Volatile);
 }
 
 // ---- client publish -------------------------------------------------------------
