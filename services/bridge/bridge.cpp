@@ -89,7 +89,8 @@ ChannelHandle Bridge::advertise(const ChannelInfo& info) {
   }
   server_.post([this, h] {
     advertised_[h->info().id] = h;
-    const protocol::Channel c{h->info().id, h->info().topic, "cdr", h->info().type_name, h->info().schema, "omgidl"};
+    const auto& i = h->info();
+    const protocol::Channel c{i.id, i.topic, "cdr", i.schema_name, i.schema, i.schema_encoding};
     const std::string text = protocol::advertise(std::span(&c, 1));
     std::lock_guard lock(clients_m_);
     for (const auto& [id, cl] : clients_) server_.send_text(id, text);
@@ -267,7 +268,7 @@ void Bridge::on_open(ws::ClientId id, const std::string& peer, const std::string
   std::vector<protocol::Channel> list;
   for (const auto& [cid, h] : advertised_) {
     const auto& i = h->info();
-    list.push_back({i.id, i.topic, "cdr", i.type_name, i.schema, "omgidl"});
+    list.push_back({i.id, i.topic, "cdr", i.schema_name, i.schema, i.schema_encoding});
   }
   if (!list.empty()) server_.send_text(id, protocol::advertise(list));
   if (hooks_.notice) {

@@ -64,7 +64,9 @@ std::vector<ChannelTable::Change> ChannelTable::apply(service::TopicCatalog::Cha
     c.id = id;
     c.topic = topic.topic;
     c.type_name = topic.type_name;
+    c.schema_name = std::string(topic.schema.name);
     c.schema = std::string(topic.schema.text);
+    c.schema_encoding = std::string(topic.schema.encoding);
     c.policy = policy_for(topic.topic, topic.writer_qos);
     it = known_.emplace(id, std::move(c)).first;
   }

@@ -4,8 +4,8 @@
 // recorder lists the domain with); this table turns its events into channels.
 //
 // Each channel carries what a Foxglove client needs to decode it without
-// knowing this stack — the type's IDL as an `omgidl` schema, the one the
-// MCAP recordings carry — and what the bridge needs to forward it: the
+// knowing this stack — the schema the MCAP recordings carry: the type's IDL
+// as `omgidl`, or for ROS types (idl/ros/) their .msg text as `ros2msg` — and what the bridge needs to forward it: the
 // reader QoS that matches every writer, and the flow-control class, queue
 // depth and maximum age. A channel keeps its id for the life of the bridge
 // (the catalog's index + 1), so a service that restarts comes back on the
@@ -55,7 +55,9 @@ struct ChannelInfo {
   std::uint32_t id = 0;
   std::string topic;
   std::string type_name;
-  std::string schema;   // IDL text
+  std::string schema_name;      // the type as its schema names it
+  std::string schema;           // the definition
+  std::string schema_encoding;  // "omgidl" (the stack's types) or "ros2msg" (ROS types)
   dds::Qos reader_qos;  // what a reader must ask for to match every writer seen
   QueuePolicy policy;
 };

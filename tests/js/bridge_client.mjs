@@ -36,6 +36,8 @@
 // Exit status 0 when every check held, 1 otherwise (the failures on stderr).
 import { parseIDL } from "@foxglove/omgidl-parser";
 import { MessageReader, MessageWriter } from "@foxglove/omgidl-serialization";
+import { parse as parseRosMsg } from "@foxglove/rosmsg";
+import { MessageReader as Ros2MessageReader } from "@foxglove/rosmsg2-serialization";
 // CommonJS whose named exports Node cannot see statically: taken from the default export.
 import wsProtocol from "@foxglove/ws-protocol";
 import { readFile } from "node:fs/promises";
@@ -43,7 +45,7 @@ import { WebSocket } from "ws";
 
 const { FoxgloveClient } = wsProtocol;
 
-import { compare, Failures, readExpected } from "./expected_values.mjs";
+import { compare, Failures, readExpected, takeByValue } from "./expected_values.mjs";
 
 const [mode, url, ...rest] = process.argv.slice(2);
 const opt = (name, fallback) => {
@@ -88,13 +90,20 @@ function connect(name, options = {}) {
   return state;
 }
 
+// As Foxglove decodes a channel: omgidl (the stack's types) or ros2msg (ROS
+// types, whose first definition is the type's own).
 function decoderFor(channel) {
-  if (channel.encoding !== "cdr" || channel.schemaEncoding !== "omgidl") {
-    failures.fail(`${channel.topic}: encoding ${channel.encoding}, schema encoding ${channel.schemaEncoding}`);
-    return null;
+  if (channel.encoding === "cdr" && channel.schemaEncoding === "omgidl") {
+    const parsed = parseIDL(channel.schema);
+    return { reader: new MessageReader(channel.schemaName, parsed), defs: new Map(parsed.map((d) => [d.name, d])) };
   }
-  const parsed = parseIDL(channel.schema);
-  return { reader: new MessageReader(channel.schemaName, parsed), defs: new Map(parsed.map((d) => [d.name, d])) };
+  if (channel.encoding === "cdr" && channel.schemaEncoding === "ros2msg") {
+    const parsed = parseRosMsg(channel.schema, { ros2: true });
+    const defs = new Map(parsed.map((d, i) => [i === 0 ? channel.schemaName : d.name, d]));
+    return { reader: new Ros2MessageReader(parsed), defs, ros: true };
+  }
+  failures.fail(`${channel.topic}: encoding ${channel.encoding}, schema encoding ${channel.schemaEncoding}`);
+  return null;
 }
 
 // The field path `wheel[2].kp` resolves in `typeName`'s definition.
@@ -177,15 +186,21 @@ async function check() {
   s.client.on("message", ({ subscriptionId, timestamp, data }) => {
     const c = subs.get(subscriptionId);
     if (!c) return failures.fail(`message on unknown subscription ${subscriptionId}`);
+    const d = decoders.get(c.id);
     let value;
     try {
-      value = decoders.get(c.id).reader.readMessage(data);
+      value = d.reader.readMessage(data);
     } catch (e) {
       return failures.fail(`${c.topic}: does not decode: ${e.message}`);
     }
     ++decoded;
     if (timestamp > latestStamp) latestStamp = timestamp;
     perTopic.set(c.topic, (perTopic.get(c.topic) ?? 0) + 1);
+    if (d.ros) {
+      // ROS types carry no sequence number: matched by value afterwards.
+      if (c.topic.startsWith("test/")) received.push({ c, value });
+      return;
+    }
     const seq = value.header.seq;
     const key = `${c.topic}#${value.header.source}`;
     const prev = lastSeq.get(key);
@@ -203,15 +218,17 @@ async function check() {
 
   const expected = await readExpected(opt("--expected"));
   for (const { c, seq, value } of received) {
-    const e = expected.get(`${c.topic}#${seq}`);
+    const { defs, ros } = decoders.get(c.id);
+    const key = ros ? c.topic : `${c.topic}#${seq}`;
+    const e = ros ? takeByValue(expected, c.topic, value, defs, c.schemaName) : expected.bySeq.get(key);
     if (!e) {
-      failures.fail(`${c.topic}#${seq}: received but never published`);
+      failures.fail(`${key}: received but never published`);
       continue;
     }
     if (e.type !== c.schemaName) failures.fail(`${c.topic}: schema ${c.schemaName}, published as ${e.type}`);
-    compare(failures, `${c.topic}#${seq}`, e.value, value, decoders.get(c.id).defs, c.schemaName);
+    compare(failures, key, e.value, value, defs, c.schemaName);
   }
-  const testTopics = [...new Set([...expected.values()].map((e) => e.topic))];
+  const testTopics = [...new Set([...expected.bySeq.values()].map((e) => e.topic)), ...expected.byValue.keys()];
   for (const t of testTopics) {
     const n = perTopic.get(t) ?? 0;
     if (n < 20) failures.fail(`${t}: ${n} messages decoded, at least 20 expected`);

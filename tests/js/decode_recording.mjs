@@ -1,21 +1,28 @@
 // Reads a logger recording with the libraries Foxglove Studio itself uses —
 // @mcap/core (indexed and streaming readers), @foxglove/omgidl-parser and
-// @foxglove/omgidl-serialization, @foxglove/wasm-zstd / wasm-lz4 — and checks
+// @foxglove/omgidl-serialization for the stack's own types, @foxglove/rosmsg
+// and @foxglove/rosmsg2-serialization (the ROS 2 deserialiser) for ROS types
+// recorded with ros2msg schemas, @foxglove/wasm-zstd / wasm-lz4 — and checks
 // every message of every channel against the values the publisher wrote.
 //
 //   node decode_recording.mjs RECORDING.mcap EXPECTED.jsonl [--min-per-channel N]
 //
 // EXPECTED.jsonl (tests/integration/logger_traffic.cpp): one line per sample
-// published, {"topic", "type", "seq", "value"}, every number as a string.
+// published, {"topic", "type", "seq", "value"}, every number as a string. A
+// message of the stack's own types is matched to what was published by its
+// header.seq; a ROS type has none (seq null), so its message is matched to
+// one published value on its topic that it equals, each value used once.
 // Exit 0 when everything decodes to the expected values, 1 otherwise.
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
 import { parseIDL } from "@foxglove/omgidl-parser";
 import { MessageReader } from "@foxglove/omgidl-serialization";
+import { parse as parseRosMsg } from "@foxglove/rosmsg";
+import { MessageReader as Ros2MessageReader } from "@foxglove/rosmsg2-serialization";
 import lz4 from "@foxglove/wasm-lz4";
 import zstd from "@foxglove/wasm-zstd";
 import { open, readFile } from "node:fs/promises";
 
-import { compare, Failures, readExpected } from "./expected_values.mjs";
+import { compare, Failures, readExpected, takeByValue } from "./expected_values.mjs";
 
 const [file, expectedPath, ...rest] = process.argv.slice(2);
 if (!file || !expectedPath) {
@@ -55,11 +62,19 @@ for (const [id, channel] of reader.channelsById) {
     fail(`channel ${id} (${channel.topic}) has no schema`);
     continue;
   }
-  if (schema.encoding !== "omgidl" || channel.messageEncoding !== "cdr") {
+  if (!["omgidl", "ros2msg"].includes(schema.encoding) || channel.messageEncoding !== "cdr") {
     fail(`channel ${channel.topic}: schema ${schema.encoding}, messages ${channel.messageEncoding}`);
     continue;
   }
   const text = new TextDecoder().decode(schema.data);
+  if (schema.encoding === "ros2msg") {
+    // As Foxglove reads a rosbag2 file: the first definition is the type's own.
+    const parsed = parseRosMsg(text, { ros2: true });
+    const defs = new Map(parsed.map((d, i) => [i === 0 ? schema.name : d.name, d]));
+    if (!channel.metadata.get("offered_qos_profiles")) fail(`channel ${channel.topic}: no offered_qos_profiles`);
+    decoders.set(id, { reader: new Ros2MessageReader(parsed), defs, schemaName: schema.name, ros: true });
+    continue;
+  }
   const parsed = parseIDL(text);
   const defs = new Map(parsed.map((d) => [d.name, d]));
   decoders.set(id, { reader: new MessageReader(schema.name, parsed), defs, schemaName: schema.name });
@@ -72,11 +87,21 @@ for await (const m of reader.readMessages()) {
   if (!d) continue;
   const topic = reader.channelsById.get(m.channelId).topic;
   const value = d.reader.readMessage(m.data);
-  const key = `${topic}#${value.header.seq.toString()}`;
-  const e = expected.get(key);
-  if (!e) {
-    fail(`${key}: recorded but never published`);
-    continue;
+  let key, e;
+  if (d.ros) {
+    key = `${topic}@${m.logTime}`;
+    e = takeByValue(expected, topic, value, d.defs, d.schemaName);
+    if (!e) {
+      fail(`${key}: recorded ${JSON.stringify(value, (k, v) => (typeof v === "bigint" ? v.toString() : v)).slice(0, 300)}, which was never published there`);
+      continue;
+    }
+  } else {
+    key = `${topic}#${value.header.seq.toString()}`;
+    e = expected.bySeq.get(key);
+    if (!e) {
+      fail(`${key}: recorded but never published`);
+      continue;
+    }
   }
   if (e.type !== d.schemaName) fail(`${topic}: schema ${d.schemaName}, published as ${e.type}`);
   compare(failures, key, e.value, value, d.defs, d.schemaName);
