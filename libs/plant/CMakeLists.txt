@@ -7,7 +7,10 @@ add_library(chassis_plant SHARED
   src/chassis.cpp
   src/encoder.cpp
   src/plant.cpp
-  src/config.cpp)
+  src/disturbance.cpp
+  src/imu.cpp
+  src/config.cpp
+  src/disturbance_config.cpp)
 add_library(chassis::plant ALIAS chassis_plant)
 target_include_directories(chassis_plant PUBLIC include)
 target_link_libraries(chassis_plant PUBLIC chassis::options chassis::kinematics chassis::config Eigen3::Eigen)

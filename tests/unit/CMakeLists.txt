@@ -33,6 +33,7 @@ chassis_test(dds_fastdds_profiles_test SOURCES dds_fastdds_profiles_test.cpp LIB
 # The plant tests also check the shipped deploy/sim configuration (test
 # support finds it in the source tree).
 chassis_test(plant_test SOURCES plant_test.cpp LIBS chassis::plant chassis::test_support)
+chassis_test(disturbance_test SOURCES disturbance_test.cpp LIBS chassis::plant chassis::test_support)
 chassis_test(sim_frontend_test SOURCES sim_frontend_test.cpp LIBS sim_frontend chassis::test_support)
 chassis_test(planner_test SOURCES planner_test.cpp LIBS chassis_planner chassis::test_support)
 chassis_test(teleop_test SOURCES teleop_test.cpp LIBS chassis_teleop chassis::test_support)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 #include <string_view>
@@ -56,6 +57,14 @@ void DriveParams::validate() const {
   require(std::isfinite(cutback_start_c), "cutback_start_c", cutback_start_c, "finite");
   require(std::isfinite(cutback_end_c) && cutback_end_c > cutback_start_c, "cutback_end_c", cutback_end_c,
           "above cutback_start_c");
+  require(std::isfinite(torque_limit_scale) && torque_limit_scale > 0.0 && torque_limit_scale <= 2.0,
+          "torque_limit_scale", torque_limit_scale, "in (0, 2]");
+  require(non_negative(torque_lag_s) && torque_lag_s <= 1.0, "torque_lag_s", torque_lag_s, "in [0, 1] s");
+  require(std::isfinite(torque_ripple) && torque_ripple >= 0.0 && torque_ripple < 1.0, "torque_ripple", torque_ripple,
+          "in [0, 1) of the torque");
+  require(torque_ripple_per_rev >= 0 && torque_ripple_per_rev <= 1000, "torque_ripple_per_rev",
+          torque_ripple_per_rev, "in [0, 1000]");
+  require(std::isfinite(torque_ripple_phase_rad), "torque_ripple_phase_rad", torque_ripple_phase_rad, "finite");
 }
 
 double throttle_to_motor_speed(double throttle_pct, double deadband_pct, double max_speed_motor_radps) {
@@ -110,7 +119,7 @@ double Drive::torque_limit_nm(double motor_speed_radps) const {
   const double by_current = params_.torque_constant_nm_per_a * flux * iq_max;
   const double w = std::abs(motor_speed_radps);
   const double by_power = w > 0.0 ? params_.max_power_w / w : params_.max_torque_nm;
-  return std::min({params_.max_torque_nm, by_power, by_current});
+  return std::min({params_.max_torque_nm, by_power, by_current}) * params_.torque_limit_scale;
 }
 
 double Drive::step(double wheel_speed_radps, double dt_s) {
@@ -164,6 +173,19 @@ double Drive::step(double wheel_speed_radps, double dt_s) {
     }
   }
   if (!bridge_) ramp_motor_radps_ = 0.0;
+
+  // The current loop's lag (backward Euler, exact pass-through at 0) and the
+  // motor's torque ripple, on what reaches the shaft.
+  motor_angle_rad_ = std::fmod(motor_angle_rad_ + w * dt_s, 2.0 * std::numbers::pi);
+  if (params_.torque_lag_s > 0.0) {
+    lagged_torque_nm_ = bridge_ ? lagged_torque_nm_ + dt_s / (params_.torque_lag_s + dt_s) * (torque - lagged_torque_nm_)
+                                : 0.0;
+    torque = lagged_torque_nm_;
+  }
+  if (params_.torque_ripple > 0.0 && params_.torque_ripple_per_rev > 0) {
+    torque *= 1.0 + params_.torque_ripple *
+                        std::sin(params_.torque_ripple_per_rev * motor_angle_rad_ + params_.torque_ripple_phase_rad);
+  }
 
   // Stator current: d-axis (flux) and q-axis (torque) components in quadrature.
   double current = 0.0;

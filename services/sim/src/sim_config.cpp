@@ -57,6 +57,9 @@ Settings read_settings(const config::Node& cfg, const Resolve& resolve) {
   out.plant.seed = plant.get_or<std::uint64_t>("seed", 1);
   out.plant.chassis = plant::read_chassis(plant);
   out.plant.encoder = plant::read_encoder(cfg.at("encoder"));
+  // Off unless the file says otherwise: the paper's nominal vehicle.
+  if (auto d = cfg.child("disturbances")) plant::read_disturbances(*d, out.plant.disturbances, out.plant.chassis);
+  if (auto imu = cfg.child("imu")) out.plant.imu = plant::read_imu(*imu);
   try {
     out.plant.validate();
   } catch (const std::invalid_argument& e) {

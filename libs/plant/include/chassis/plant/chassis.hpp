@@ -121,6 +121,7 @@
 #include "chassis/kinematics/dynamics.hpp"
 #include "chassis/kinematics/kinematics.hpp"
 #include "chassis/kinematics/types.hpp"
+#include "chassis/plant/disturbance.hpp"
 
 namespace chassis::plant {
 
@@ -143,6 +144,11 @@ struct ChassisParams {
   double rolling_resistance_smoothing_radps = 0.05;  // tanh(w / this) stands in for sign(w)
   Eigen::Vector4d viscous_friction_nms_per_rad = Eigen::Vector4d::Zero();  // D_w, eq. (5)
   double gravity_mps2 = 9.80665;
+  // Disturbances (disturbance.hpp); the defaults are flat, uniform ground
+  // and round wheels. A patch's friction and rolling resistance replace the
+  // two above for a wheel whose contact point lies on it.
+  Ground ground;
+  RollerRipple roller_ripple;  // slip model only
 
   // Throws std::invalid_argument naming the field.
   void validate() const;
@@ -161,6 +167,9 @@ struct ContactState {
   Eigen::Vector4d slip_ratio = Eigen::Vector4d::Zero();     // s_i / v_ref,i
   Eigen::Vector4d traction_n = Eigen::Vector4d::Zero();     // f_i, along the roller axis, on the body
   Eigen::Vector4d normal_load_n = Eigen::Vector4d::Zero();  // N_i
+  Eigen::Vector4d friction_coefficient = Eigen::Vector4d::Zero();  // mu under each wheel (ground patches)
+  Eigen::Vector4d rolling_resistance = Eigen::Vector4d::Zero();    // c_rr under each wheel
+  Eigen::Vector4d radius_m = Eigen::Vector4d::Zero();              // rolling radius (roller ripple)
 };
 
 class Chassis {
@@ -188,8 +197,20 @@ class Chassis {
   [[nodiscard]] const ChassisParams& params() const { return params_; }
   [[nodiscard]] const kinematics::Kinematics& kinematics() const { return kinematics_; }
   [[nodiscard]] const kinematics::Dynamics& dynamics() const { return dynamics_; }
-  // Static normal loads N_i (m g split with the centre of gravity at cog_offset_m), N.
+  // Static normal loads N_i (m g cos(slope) split with the centre of gravity at cog_offset_m), N.
   [[nodiscard]] const Eigen::Vector4d& static_load_n() const { return static_load_; }
+
+  // The body as it is now: the construction's inertia and cog_offset_m, plus
+  // any payload set since (mass, CoG, yaw inertia about the CoG).
+  [[nodiscard]] const Payload& mass_properties() const { return body_; }
+  // Loads or unloads the chassis at once (a payload, disturbance.hpp): the
+  // mass matrices, the CoG and the static loads follow; the velocities are
+  // kept (the load is put on moving with the chassis). Throws
+  // std::invalid_argument, changing nothing, if a wheel would carry no load.
+  void set_mass_properties(const Payload& body);
+  // Gravity's component in the ground plane, body frame, m/s^2: what pulls
+  // the CoG downhill on a slope (zero on flat ground).
+  [[nodiscard]] Eigen::Vector2d gravity_in_plane() const;
 
  private:
   using Vector7d = Eigen::Matrix<double, 7, 1>;
@@ -198,6 +219,10 @@ class Chassis {
   void step_rigid(const Eigen::Vector4d& torque, double dt);
   void step_slip(const Eigen::Vector4d& torque, double dt);
   void update_normal_loads();
+  // mu, c_rr and (with roller ripple) the rolling radius under each wheel now.
+  void update_ground();
+  // The weight's downhill part as a generalised force on (vx, vy, wz).
+  [[nodiscard]] Eigen::Vector3d slope_force() const;
   // Rolling resistance moment on each wheel and its derivative by w_i.
   void rolling_resistance(const Eigen::Vector4d& w, Eigen::Vector4d& moment, Eigen::Vector4d& slope) const;
 
@@ -208,10 +233,13 @@ class Chassis {
   double yaw_inertia_;
   double wheel_inertia_;
   Eigen::Vector2d cog_;
+  Payload body_;       // mass_, cog_, yaw_inertia_ as one
+  Payload built_;      // the construction's, against which dynamics_ was derived
+  bool uniform_ground_ = true;  // no patches, no ripple: mu, c_rr and R as the parameters say
   double nominal_load_ = 0.0;  // m g / 4
   Eigen::Matrix4d rigid_mass_;  // M of eq. (6), about the reference point
   Matrix7d slip_mass_;          // diag(M_b, Iw I4)
-  Eigen::Vector4d radius_;
+  Eigen::Vector4d radius_;       // the wheels' own (the geometry's)
   Eigen::Vector4d sin_roller_;
   // s = J u: one row per wheel over (vx, vy, wz, w1..w4).
   Eigen::Matrix<double, 4, 7> slip_jacobian_;

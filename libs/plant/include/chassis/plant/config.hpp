@@ -7,8 +7,10 @@
 
 #include "chassis/config/config.hpp"
 #include "chassis/plant/chassis.hpp"
+#include "chassis/plant/disturbance.hpp"
 #include "chassis/plant/drive.hpp"
 #include "chassis/plant/encoder.hpp"
+#include "chassis/plant/imu.hpp"
 
 namespace chassis::plant {
 
@@ -25,5 +27,18 @@ ChassisParams read_chassis(const config::Node& section);
 
 // counts_per_rev, location (motor | wheel), speed_noise_radps (default 0).
 EncoderParams read_encoder(const config::Node& section);
+
+// A `disturbances` section (libs/plant/README.md, "Disturbances"): payload,
+// payload_step, wheel_radius_scale, roller_ripple, drives, torque_ripple,
+// ground (slope, patches), encoders. Every key optional; what is absent is
+// not disturbed. The ground and the roller ripple go into `chassis` (read
+// it first: a patch's rolling resistance defaults to the chassis').
+void read_disturbances(const config::Node& section, Disturbances& disturbances, ChassisParams& chassis);
+
+// An `imu` section: enabled, rate_hz, position_m, gyro {noise_density_dps_per_rthz,
+// bias_dps, bias_random_walk_dps_per_rts, bias_drift_dps_per_s, scale_error},
+// accel {noise_density_mps2_per_rthz}, fault {silent_s: [from, until],
+// bias_ramp: {from_s, dps_per_s}}.
+ImuParams read_imu(const config::Node& section);
 
 }  // namespace chassis::plant

@@ -80,6 +80,17 @@ struct DriveParams {
   double cutback_start_c = 0.0;
   double cutback_end_c = 0.0;
 
+  // One drive's imperfections (disturbance.hpp, DriveVariation and
+  // TorqueRipple); the defaults are none. The torque limit (the least of
+  // T_max, P_max/w and the current's) is scaled; the torque reaches the motor
+  // shaft through a first-order lag (the current loop); and it ripples at
+  // torque_ripple_per_rev periods per motor revolution.
+  double torque_limit_scale = 1.0;
+  double torque_lag_s = 0.0;
+  double torque_ripple = 0.0;  // fraction of the torque
+  int torque_ripple_per_rev = 0;
+  double torque_ripple_phase_rad = 0.0;
+
   // Where the torque and power limits meet: P_max / T_max. Above it the
   // motor runs field-weakened.
   [[nodiscard]] double base_speed_motor_radps() const { return max_power_w / max_torque_nm; }
@@ -143,6 +154,8 @@ class Drive {
   double ramp_motor_radps_ = 0.0;
   double integral_nm_ = 0.0;
   double temperature_c_ = 0.0;
+  double lagged_torque_nm_ = 0.0;  // behind the current loop's lag
+  double motor_angle_rad_ = 0.0;   // for the torque ripple
   std::uint16_t fault_ = kFaultNone;
   DriveStatus status_{};
 };

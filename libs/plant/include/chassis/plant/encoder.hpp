@@ -23,6 +23,7 @@ struct EncoderReading {
   std::int64_t counts = 0;
   double position_rad = 0.0;  // wheel angle, counts converted through the gearbox
   double speed_radps = 0.0;   // wheel speed from the counts since the previous reading
+  bool fresh = true;          // false: no reading (a dropped-out encoder); the values are the last ones
 };
 
 // Gaussian samples from a seeded 64-bit Mersenne Twister by Box-Muller, so a

@@ -21,8 +21,10 @@
 #include "chassis/kinematics/kinematics.hpp"
 #include "chassis/plant/chassis.hpp"
 #include "chassis/plant/delay_line.hpp"
+#include "chassis/plant/disturbance.hpp"
 #include "chassis/plant/drive.hpp"
 #include "chassis/plant/encoder.hpp"
+#include "chassis/plant/imu.hpp"
 
 namespace chassis::plant {
 
@@ -34,7 +36,13 @@ struct PlantParams {
   EncoderParams encoder;
   double step_s = 0.001;          // integration step (and the drives' control period)
   double command_delay_s = 0.0;   // command transport delay, rounded to whole steps
-  std::uint64_t seed = 1;         // encoder noise
+  std::uint64_t seed = 1;         // encoder, encoder-fault and IMU noise
+  // What makes this vehicle not the nominal one (disturbance.hpp); the
+  // default is none. The geometry, inertia and drive above stay the
+  // nominal values (what the controller's side also reads); the plant
+  // applies the deviations to its own copies.
+  Disturbances disturbances;
+  ImuParams imu;                  // a gyro on the chassis; off by default
 
   void validate() const;  // throws std::invalid_argument naming the field
 };
@@ -59,7 +67,12 @@ class Plant {
   [[nodiscard]] const Drive& drive(int wheel) const { return drives_[static_cast<std::size_t>(wheel)]; }
   // Reads wheel `wheel`'s encoder now: counts, and a speed from the count
   // difference since this encoder's previous reading.
+  // With an encoder fault (disturbance.hpp) the reading is what the faulty
+  // encoder gives; during a dropout nothing is read and `fresh` is false.
   EncoderReading read_encoder(int wheel);
+  // A gyro/accelerometer reading now, from what accumulated since the
+  // previous one; false while the IMU is off or silent (its fault).
+  bool read_imu(ImuReading& out);
 
   // Ground truth, for evaluation only.
   [[nodiscard]] const Chassis& chassis() const { return chassis_; }
@@ -77,6 +90,12 @@ class Plant {
   std::array<Drive, kinematics::kWheelCount> drives_;
   std::array<Encoder, kinematics::kWheelCount> encoders_;
   std::array<DelayLine<DriveCommand>, kinematics::kWheelCount> delays_;
+  Imu imu_;
+  std::array<NormalNoise, kinematics::kWheelCount> fault_noise_;
+  std::array<EncoderReading, kinematics::kWheelCount> last_reading_{};
+  std::array<double, kinematics::kWheelCount> stuck_angle_{};
+  std::array<bool, kinematics::kWheelCount> stuck_{};
+  bool payload_stepped_ = false;
   std::uint64_t steps_ = 0;
 };
 
