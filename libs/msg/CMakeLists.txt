@@ -10,6 +10,7 @@ set(CHASSIS_IDL_FILES
   ${PROJECT_SOURCE_DIR}/idl/system.idl
   ${PROJECT_SOURCE_DIR}/idl/recorder.idl
   ${PROJECT_SOURCE_DIR}/idl/health.idl
+  ${PROJECT_SOURCE_DIR}/idl/sensor.idl
   CACHE INTERNAL "The project's IDL files")
 set(CHASSIS_IDLGEN ${PROJECT_SOURCE_DIR}/tools/idlgen.py CACHE INTERNAL "")
 

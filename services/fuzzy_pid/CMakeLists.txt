@@ -1,4 +1,4 @@
-add_library(chassis_fuzzy_pid STATIC controller.cpp controller_config.cpp link_latch.cpp)
+add_library(chassis_fuzzy_pid STATIC controller.cpp controller_config.cpp link_latch.cpp yaw_rate.cpp)
 target_include_directories(chassis_fuzzy_pid PUBLIC .)
 target_link_libraries(chassis_fuzzy_pid PUBLIC chassis::options chassis::control chassis::config chassis::kinematics chassis::msg)
 

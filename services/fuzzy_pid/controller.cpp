@@ -19,7 +19,11 @@ std::array<control::FuzzyPid, 3> make_body(const ControllerConfig& c) {
 }  // namespace
 
 Controller::Controller(const ControllerConfig& config, const kinematics::Kinematics& kinematics)
-    : config_(config), kinematics_(kinematics), wheel_(make_wheels(config)), body_(make_body(config)) {
+    : config_(config),
+      kinematics_(kinematics),
+      wheel_(make_wheels(config)),
+      body_(make_body(config)),
+      yaw_rate_(config.yaw_rate) {
   if (config_.tuning) {
     for (auto& w : wheel_) w.set_mode(*config_.tuning);
     for (auto& b : body_) b.set_mode(*config_.tuning);
@@ -57,6 +61,7 @@ void Controller::cycle(const Inputs& in, std::int64_t now_ns, Outputs& out) noex
   out.state.fuzzy = config_.tuning ? *config_.tuning == control::TuningMode::Fuzzy
                                    : config_.wheel[0].mode == control::TuningMode::Fuzzy;
   out.state.outer_loop = config_.outer_loop;
+  out.state.yaw_rate_from_imu = false;
 
   const bool targets_fresh =
       in.targets.received_ns != 0 && now_ns - in.targets.received_ns <= config_.targets_timeout_ns;
@@ -162,7 +167,30 @@ void Controller::cycle(const Inputs& in, std::int64_t now_ns, Outputs& out) noex
                              -cap, cap)
                 : 0.0;
     const auto measured = kinematics_.body_twist(kinematics::WheelSpeeds::from_array(filtered_));
-    const double meas[3] = {measured.vx_mps, measured.vy_mps, measured.wz_radps};
+    double meas[3] = {measured.vx_mps, measured.vy_mps, measured.wz_radps};
+    if (config_.yaw_rate.source == YawRateSource::Imu) {
+      // The gyro's yaw rate when it can be trusted (yaw_rate.hpp), through
+      // the measurement's filter as the reference is; the odometry's
+      // otherwise, in this same cycle. A change of source starts the filter
+      // from the other's value, so the channel sees no step but the
+      // difference between the two.
+      bool at_rest = true;
+      for (std::size_t i = 0; i < 4; ++i) {
+        at_rest = at_rest && std::abs(ws.speed_radps[i]) < config_.yaw_rate.standstill_speed_radps &&
+                  std::abs(tg.speed_radps[i]) < config_.yaw_rate.standstill_speed_radps;
+      }
+      const auto yr = yaw_rate_.update(in.imu.msg, in.imu.received_ns, measured.wz_radps, at_rest, now_ns);
+      if (yr.from_imu) {
+        const double from = !have_filtered_ ? yr.wz_radps : yaw_from_imu_ ? filtered_yaw_rate_ : measured.wz_radps;
+        filtered_yaw_rate_ = from + alpha * (yr.wz_radps - from);
+        meas[2] = filtered_yaw_rate_;
+      } else {
+        if (yr.imu_silent) out.conditions |= kImuSilent;
+        if (yr.bias_runaway) out.conditions |= kImuBias;
+      }
+      yaw_from_imu_ = yr.from_imu;
+      out.state.yaw_rate_from_imu = yr.from_imu;
+    }
     double ref[3];
     for (std::size_t j = 0; j < 3; ++j) {
       const double r = ref_now[j] + ref_rate[j] * ahead;
@@ -173,6 +201,7 @@ void Controller::cycle(const Inputs& in, std::int64_t now_ns, Outputs& out) noex
     kinematics::BodyTwist correction;
     double* c[3] = {&correction.vx_mps, &correction.vy_mps, &correction.wz_radps};
     for (std::size_t j = 0; j < 3; ++j) {
+      if (!config_.body_channels[j]) continue;
       *c[j] = body_[j].step(ref[j], meas[j], dt);
       out.state.body[j] = control::to_msg(body_[j].state());
     }

@@ -14,6 +14,7 @@
 #include "chassis/control/fuzzy_pid.hpp"
 #include "chassis/kinematics/kinematics.hpp"
 #include "chassis/msg/types.hpp"
+#include "yaw_rate.hpp"
 
 namespace chassis::fuzzy_pid {
 
@@ -21,6 +22,8 @@ struct ControllerConfig {
   std::array<control::ChannelConfig, 4> wheel;
   bool outer_loop = false;
   std::array<control::ChannelConfig, 3> body;  // vx, vy, wz; used when outer_loop
+  std::array<bool, 3> body_channels{true, true, true};  // which of them run
+  YawRateConfig yaw_rate;  // what the wz channel measures (yaw_rate.hpp)
   std::optional<control::TuningMode> tuning;   // forces every channel's mode (fixed-gain baseline)
   bool feedforward = true;           // command = target + PID correction (else the PID output alone)
   // First-order low-pass on the measured wheel speeds before the PIDs, s; 0 = none.
@@ -64,6 +67,7 @@ struct Stamped {
 struct Inputs {
   Stamped<msg::WheelTargets> targets;
   Stamped<msg::WheelState> state;
+  Stamped<msg::ImuState> imu;  // for the wz channel with yaw_rate: imu
   bool estop = false;
 };
 
@@ -74,6 +78,11 @@ enum Condition : std::uint32_t {
   kEStop = 1u << 2,         // zero command and quick stop, until released
   kDisabled = 1u << 3,      // the targets say enable = false
   kSaturated = 1u << 4,     // a wheel command was cut to the speed limit
+  // The wz channel is to measure the gyro but measures the odometry because
+  // the IMU is silent (no usable ImuState within its timeout) ...
+  kImuSilent = 1u << 5,
+  // ... or because the gyro's bias estimate is beyond its bound.
+  kImuBias = 1u << 6,
 };
 
 struct Outputs {
@@ -108,6 +117,9 @@ class Controller {
   std::array<double, 4> filtered_{};  // measured wheel speeds after the low-pass
   std::array<double, 4> filtered_reference_{};  // the reference through the same filter
   std::array<double, 3> filtered_body_reference_{};  // the outer loop's, likewise
+  YawRate yaw_rate_;
+  double filtered_yaw_rate_ = 0.0;  // the wz channel's measurement through the same filter
+  bool yaw_from_imu_ = false;       // the source of the last cycle
   bool have_filtered_ = false;
   std::int64_t last_cycle_ns_ = 0;
   std::int64_t last_update_ns_ = 0;

@@ -1,5 +1,9 @@
 #include "controller_config.hpp"
 
+#include <numbers>
+#include <string>
+#include <vector>
+
 #include "chassis/control/config.hpp"
 
 namespace chassis::fuzzy_pid {
@@ -20,7 +24,43 @@ ControllerConfig read_controller_config(const config::Node& cfg,
   const auto outer = cfg.at("outer_loop");
   cc.outer_loop = outer.get<bool>("enabled");
   if (cc.outer_loop) {
-    cc.body = {channel(outer, "vx"), channel(outer, "vy"), channel(outer, "wz")};
+    // The channels that run; a channel left out needs no file, and its
+    // correction is zero.
+    if (auto names = outer.find<std::vector<std::string>>("channels", config::one_of({"vx", "vy", "wz"}))) {
+      if (names->empty()) outer.at("channels").fail("expected at least one of vx, vy, wz (or enabled: false)");
+      cc.body_channels = {false, false, false};
+      for (const auto& n : *names) cc.body_channels[n == "vx" ? 0 : n == "vy" ? 1 : 2] = true;
+    }
+    const char* keys[3] = {"vx", "vy", "wz"};
+    for (std::size_t j = 0; j < 3; ++j) {
+      if (cc.body_channels[j]) {
+        cc.body[j] = channel(outer, keys[j]);
+      } else {
+        if (auto n = outer.child(keys[j])) n->mark_used();
+        cc.body[j] = wheel;  // never stepped, but built from valid parameters
+      }
+    }
+    cc.yaw_rate.source = outer.get_enum_or<YawRateSource>(
+        "yaw_rate", YawRateSource::Encoders, {{"encoders", YawRateSource::Encoders}, {"imu", YawRateSource::Imu}});
+    if (auto imu = outer.child("imu")) {
+      if (cc.yaw_rate.source != YawRateSource::Imu) {
+        imu->mark_used();
+      } else {
+        auto& y = cc.yaw_rate;
+        y.imu_timeout_ns =
+            static_cast<std::int64_t>(imu->get_or<double>("timeout_ms", 25.0, config::in_range(1.0, 1000.0)) * 1e6);
+        y.standstill_speed_radps =
+            imu->get_or<double>("standstill_speed_radps", y.standstill_speed_radps, config::in_range(0.0, 1.0));
+        y.rest_memory_s = imu->get_or<double>("bias_rest_memory_s", y.rest_memory_s, config::in_range(0.1, 3600.0));
+        y.moving_time_constant_s = imu->get_or<double>("bias_moving_time_constant_s", y.moving_time_constant_s,
+                                                       config::in_range(0.0, 36000.0));
+        y.max_bias_radps =
+            imu->get_or<double>("max_bias_dps", 2.0, config::in_range(0.01, 100.0)) * std::numbers::pi / 180.0;
+      }
+    }
+    if (cc.yaw_rate.source == YawRateSource::Imu && !cc.body_channels[2]) {
+      outer.at("yaw_rate").fail("yaw_rate: imu needs the wz channel (channels: [..., wz])");
+    }
   } else {
     outer.mark_used();
     cc.body = {wheel, wheel, wheel};  // outer loop off: never stepped, but built from valid parameters

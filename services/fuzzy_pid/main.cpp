@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <ctime>
+#include <optional>
 #include <thread>
 
 #include "chassis/config/config.hpp"
@@ -77,6 +78,21 @@ void describe(cs::service::Service& s, std::uint32_t before, std::uint32_t now) 
       s.diagnose(L::Warn, "wheel_targets.stale", 0, "no fresh WheelTargets: ramping the wheels to zero");
     } else {
       s.diagnose(L::Info, "wheel_targets.stale", 0, "WheelTargets fresh again");
+    }
+  }
+  if (changed(Condition::kImuSilent)) {
+    if (on(Condition::kImuSilent)) {
+      s.diagnose(L::Warn, "imu.silent", 0, "no usable ImuState: the yaw-rate loop measures the odometry instead");
+    } else {
+      s.diagnose(L::Info, "imu.silent", 0, "ImuState fresh again: the yaw-rate loop measures the gyro");
+    }
+  }
+  if (changed(Condition::kImuBias)) {
+    if (on(Condition::kImuBias)) {
+      s.diagnose(L::Error, "imu.bias", 0,
+                 "the gyro's bias estimate is beyond its bound: the yaw-rate loop measures the odometry instead");
+    } else {
+      s.diagnose(L::Info, "imu.bias", 0, "the gyro's bias estimate is back within its bound");
     }
   }
   if (changed(Condition::kSaturated) && on(Condition::kSaturated)) {
@@ -155,6 +171,7 @@ int main(int argc, char** argv) {
     // Inputs: DDS listener threads write, the RT loop reads.
     cs::rt::TripleBuffer<cs::fuzzy_pid::Stamped<cs::msg::WheelTargets>> targets;
     cs::rt::TripleBuffer<cs::fuzzy_pid::Stamped<cs::msg::WheelState>> state;
+    cs::rt::TripleBuffer<cs::fuzzy_pid::Stamped<cs::msg::ImuState>> imu;
     // Outputs: the RT loop writes, the publisher reads.
     cs::rt::TripleBuffer<cs::fuzzy_pid::Outputs> outputs;
     cs::rt::SpscRing<std::uint32_t, 64> condition_changes;
@@ -177,6 +194,14 @@ int main(int argc, char** argv) {
         cs::topics::reader(p, cs::topics::wheel_state, [&](const cs::msg::WheelState& w, const cs::dds::SampleInfo&) {
           state.write({w, cs::clock::monotonic_ns()});
         });
+    // The gyro, only for a yaw-rate channel that measures it.
+    std::optional<cs::dds::Reader<cs::msg::ImuState>> imu_reader;
+    if (cc.outer_loop && cc.yaw_rate.source == cs::fuzzy_pid::YawRateSource::Imu) {
+      imu_reader.emplace(
+          cs::topics::reader(p, cs::topics::imu, [&](const cs::msg::ImuState& m, const cs::dds::SampleInfo&) {
+            imu.write({m, cs::clock::monotonic_ns()});
+          }));
+    }
     auto commands_writer = cs::topics::writer(p, cs::topics::motor_commands);
     auto state_writer = cs::topics::writer(p, cs::topics::controller_state);
     auto stats_writer = cs::topics::writer(p, cs::topics::loop_stats);
@@ -197,6 +222,7 @@ int main(int argc, char** argv) {
       cs::fuzzy_pid::Inputs in;
       in.targets = targets.read();
       in.state = state.read();
+      in.imu = imu.read();
       in.estop = estop.engaged();
       latch.before_cycle(in, ctx.wake_ns, controller.reference());
       auto& out = outputs.write_buffer();

@@ -25,6 +25,8 @@ chassis_test(fuzzy_pid_test SOURCES fuzzy_pid_test.cpp LIBS chassis::control cha
 target_compile_definitions(fuzzy_pid_test PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 chassis_test(fuzzy_pid_controller_test SOURCES fuzzy_pid_controller_test.cpp LIBS chassis_fuzzy_pid chassis::config chassis::test_support
              chassis::counting_allocator)
+chassis_test(fuzzy_pid_imu_test SOURCES fuzzy_pid_imu_test.cpp LIBS chassis_fuzzy_pid chassis::config chassis::test_support
+             chassis::counting_allocator)
 chassis_test(fuzzy_pid_latch_test SOURCES fuzzy_pid_latch_test.cpp LIBS chassis_fuzzy_pid chassis::config chassis::test_support
              chassis::counting_allocator)
 chassis_test(dds_vendor_config_test SOURCES dds_vendor_config_test.cpp LIBS chassis::dds)

@@ -55,8 +55,21 @@ msg::WheelState wheel_state(plant::Plant& plant) {
     m.current_a[u] = static_cast<float>(s.current_a);
     m.temperature_c[u] = static_cast<float>(s.temperature_c);
     m.status[u] = status_bits(s);
+    // A dropped-out encoder: its last values, flagged stale, as a drive
+    // whose feedback stopped would be reported.
+    if (!reading.fresh) m.status[u] |= msg::WHEEL_STATUS_STALE;
     m.fault_code[u] = s.fault_code;
   }
+  return m;
+}
+
+msg::ImuState imu_state(const plant::ImuReading& reading) {
+  msg::ImuState m{};
+  m.angular_velocity_radps[2] = reading.gyro_z_radps;
+  m.linear_acceleration_mps2[0] = reading.accel_x_mps2;
+  m.linear_acceleration_mps2[1] = reading.accel_y_mps2;
+  m.valid = msg::IMU_VALID_GYRO_Z | msg::IMU_VALID_ACCEL_X | msg::IMU_VALID_ACCEL_Y;
+  m.status = msg::IMU_STATUS_SIMULATED;
   return m;
 }
 

@@ -28,6 +28,11 @@ namespace chassis::sim {
 // temperature, status bits and fault codes. The header is left to the writer.
 [[nodiscard]] msg::WheelState wheel_state(plant::Plant& plant);
 
+// An IMU reading as its driver would publish it: gyro z and accelerometers
+// x, y valid (the planar model has no roll or pitch), SIMULATED. The header
+// is left to the writer.
+[[nodiscard]] msg::ImuState imu_state(const plant::ImuReading& reading);
+
 // The true pose and body velocity, and the norm of the true wheel speeds'
 // part that no body twist explains (the wheels fighting through roller slip).
 [[nodiscard]] msg::Odometry true_pose(const plant::Plant& plant);

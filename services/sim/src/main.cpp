@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <thread>
@@ -107,7 +108,13 @@ int run(service::Service& s) {
     can_settings = read_can_settings(*can, [&](const std::string& p) { return s.resolve_path(p); }, settings.plant);
   }
   s.finish_config();
-  if (can_settings) return run_can(s, settings, *can_settings);
+  if (can_settings) {
+    if (settings.plant.imu.enabled) {
+      s.config().at("imu").fail("the simulated IMU publishes ImuState in DDS mode only; remove the can section or "
+                                "set imu.enabled: false");
+    }
+    return run_can(s, settings, *can_settings);
+  }
 
   plant::Plant plant(settings.plant);
   const double drive_max = settings.plant.drive.max_wheel_speed_radps();
@@ -138,9 +145,11 @@ int run(service::Service& s) {
   });
   auto wheel_state = topics::writer(s.participant(), topics::wheel_state);
   auto truth = topics::writer(s.participant(), topics::true_pose);
+  std::optional<dds::Writer<msg::ImuState>> imu;
+  if (settings.plant.imu.enabled) imu.emplace(topics::writer(s.participant(), topics::imu));
 
   LoopCounters counters;
-  SimLoop loop(plant, inbox, estop, wheel_state, truth, settings.timing, counters);
+  SimLoop loop(plant, inbox, estop, wheel_state, truth, settings.timing, counters, imu ? &*imu : nullptr);
   std::atomic<bool> stop{false};
   std::thread thread([&] { loop.run(stop); });
 
@@ -148,6 +157,12 @@ int run(service::Service& s) {
             settings.vehicle_name.c_str(),
             settings.plant.chassis.contact == plant::ContactModel::Slip ? "slip" : "rigid",
             settings.plant.step_s * 1e3, settings.timing.steps_per_publish, settings.plant.command_delay_s * 1e3);
+  if (imu) {
+    log::info("IMU: ImuState at %.0f Hz on %s (gyro bias %.3f deg/s, noise density %.4f deg/s/sqrt(Hz))",
+              settings.plant.imu.rate_hz, std::string(topics::imu.name).c_str(),
+              settings.plant.imu.gyro_bias_radps * 180.0 / std::numbers::pi,
+              settings.plant.imu.gyro_noise_density_radps_per_rthz * 180.0 / std::numbers::pi);
+  }
   s.ready();
 
   // Supervision, off the loop thread: report what the loop counted.

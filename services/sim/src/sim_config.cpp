@@ -59,7 +59,20 @@ Settings read_settings(const config::Node& cfg, const Resolve& resolve) {
   out.plant.encoder = plant::read_encoder(cfg.at("encoder"));
   // Off unless the file says otherwise: the paper's nominal vehicle.
   if (auto d = cfg.child("disturbances")) plant::read_disturbances(*d, out.plant.disturbances, out.plant.chassis);
-  if (auto imu = cfg.child("imu")) out.plant.imu = plant::read_imu(*imu);
+  if (auto imu = cfg.child("imu")) {
+    out.plant.imu = plant::read_imu(*imu);
+    if (out.plant.imu.enabled) {
+      const double per = step_hz / out.plant.imu.rate_hz;
+      if (std::abs(per - std::round(per)) > 1e-9) {
+        char text[160];
+        std::snprintf(text, sizeof text,
+                      "imu.rate_hz (%g) must divide plant.step_hz (%g), so that every sample falls on a step",
+                      out.plant.imu.rate_hz, step_hz);
+        imu->at("rate_hz").fail(text);
+      }
+      out.timing.steps_per_imu = static_cast<int>(std::lround(per));
+    }
+  }
   try {
     out.plant.validate();
   } catch (const std::invalid_argument& e) {

@@ -19,12 +19,13 @@ bool CommandInbox::pop_arrived_by(std::int64_t t_ns, msg::MotorCommands& out) {
 
 SimLoop::SimLoop(plant::Plant& plant, CommandInbox& inbox, const service::EStopMonitor& estop,
                  dds::Writer<msg::WheelState>& wheel_state, dds::Writer<msg::Odometry>& true_pose, LoopTiming timing,
-                 LoopCounters& counters)
+                 LoopCounters& counters, dds::Writer<msg::ImuState>* imu)
     : plant_(plant),
       inbox_(inbox),
       estop_(estop),
       wheel_state_(wheel_state),
       true_pose_(true_pose),
+      imu_(imu),
       timing_(timing),
       counters_(counters) {}
 
@@ -40,6 +41,12 @@ void SimLoop::integrate_until(std::uint64_t last_step) {
     // The e-stop chain is wired to the drives, not sent through the bus.
     plant_.set_emergency_stop(estop_.engaged());
     plant_.step();
+    plant::ImuReading reading;
+    if (imu_ != nullptr && timing_.steps_per_imu > 0 &&
+        plant_.steps() % static_cast<std::uint64_t>(timing_.steps_per_imu) == 0 && plant_.read_imu(reading)) {
+      auto m = imu_state(reading);
+      imu_->write(m);
+    }
   }
 }
 

@@ -77,6 +77,10 @@ inline void store_max(std::atomic<std::int64_t>& a, std::int64_t v) {
 struct LoopTiming {
   std::int64_t step_ns = 1'000'000;
   int steps_per_publish = 10;
+  // ImuState every this many steps (0: no IMU). Within a period the samples
+  // go out as they fall due while the loop catches up, so at an IMU rate
+  // above the publish rate they leave in bursts of rate / publish rate.
+  int steps_per_imu = 0;
   // Beyond this lag the loop stops catching up and restarts its time base.
   std::int64_t max_catch_up_ns = 1'000'000'000;
 };
@@ -85,7 +89,7 @@ class SimLoop {
  public:
   SimLoop(plant::Plant& plant, CommandInbox& inbox, const service::EStopMonitor& estop,
           dds::Writer<msg::WheelState>& wheel_state, dds::Writer<msg::Odometry>& true_pose, LoopTiming timing,
-          LoopCounters& counters);
+          LoopCounters& counters, dds::Writer<msg::ImuState>* imu = nullptr);
   // Runs until `stop` becomes true (checked every period).
   void run(const std::atomic<bool>& stop);
 
@@ -97,6 +101,7 @@ class SimLoop {
   const service::EStopMonitor& estop_;
   dds::Writer<msg::WheelState>& wheel_state_;
   dds::Writer<msg::Odometry>& true_pose_;
+  dds::Writer<msg::ImuState>* imu_;
   LoopTiming timing_;
   LoopCounters& counters_;
   std::int64_t t0_ns_ = 0;  // monotonic time of plant step 0

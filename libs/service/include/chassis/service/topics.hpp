@@ -26,6 +26,8 @@ inline const Topic<msg::WheelTargets> wheel_targets{"chassis/wheel_targets", dds
 inline const Topic<msg::MotorCommands> motor_commands{"chassis/motor_commands", dds::Qos::setpoint()};
 // High-rate state: only the newest sample matters.
 inline const Topic<msg::WheelState> wheel_state{"chassis/wheel_state", dds::Qos::state()};
+// IMU driver (or sim) -> fuzzy_pid's yaw-rate channel: high-rate state, newest wins.
+inline const Topic<msg::ImuState> imu{"chassis/imu", dds::Qos::state()};
 inline const Topic<msg::Odometry> odometry{"chassis/odometry", dds::Qos::state()};
 inline const Topic<msg::ControllerState> controller_state{"chassis/controller_state", dds::Qos::state()};
 inline const Topic<msg::LoopStats> loop_stats{"chassis/loop_stats", dds::Qos::state()};
