@@ -69,6 +69,25 @@ void Controller::cycle(const Inputs& in, std::int64_t now_ns, Outputs& out) noex
   if (!targets_fresh) out.conditions |= kTargetsStale;
   if (!state_fresh) out.conditions |= kStateStale;
 
+  // The gyro is judged, and its bias learnt, on every cycle — at rest above
+  // all, where the vehicle is disabled or idle and the loops below do not
+  // run: there the true yaw rate is 0 and the reading is the bias.
+  if (config_.outer_loop && config_.yaw_rate.source == YawRateSource::Imu) {
+    const double still = config_.yaw_rate.standstill_speed_radps;
+    bool at_rest = state_fresh;
+    for (std::size_t i = 0; i < 4; ++i) {
+      at_rest = at_rest && std::abs(in.state.msg.speed_radps[i]) < still &&
+                (!targets_fresh || !in.targets.msg.enable || std::abs(in.targets.msg.speed_radps[i]) < still);
+    }
+    const double encoder_wz =
+        kinematics_.body_twist(kinematics::WheelSpeeds::from_array(in.state.msg.speed_radps)).wz_radps;
+    yaw_ = yaw_rate_.update(in.imu.msg, in.imu.received_ns, encoder_wz, at_rest, now_ns);
+    if (!yaw_.from_imu) {
+      if (yaw_.imu_silent) out.conditions |= kImuSilent;
+      if (yaw_.bias_runaway) out.conditions |= kImuBias;
+    }
+  }
+
   if (in.estop) {
     out.conditions |= kEStop;
     hold_zero(out, /*quick_stop=*/true, /*enable=*/false);
@@ -174,19 +193,11 @@ void Controller::cycle(const Inputs& in, std::int64_t now_ns, Outputs& out) noex
       // otherwise, in this same cycle. A change of source starts the filter
       // from the other's value, so the channel sees no step but the
       // difference between the two.
-      bool at_rest = true;
-      for (std::size_t i = 0; i < 4; ++i) {
-        at_rest = at_rest && std::abs(ws.speed_radps[i]) < config_.yaw_rate.standstill_speed_radps &&
-                  std::abs(tg.speed_radps[i]) < config_.yaw_rate.standstill_speed_radps;
-      }
-      const auto yr = yaw_rate_.update(in.imu.msg, in.imu.received_ns, measured.wz_radps, at_rest, now_ns);
+      const auto& yr = yaw_;
       if (yr.from_imu) {
         const double from = !have_filtered_ ? yr.wz_radps : yaw_from_imu_ ? filtered_yaw_rate_ : measured.wz_radps;
         filtered_yaw_rate_ = from + alpha * (yr.wz_radps - from);
         meas[2] = filtered_yaw_rate_;
-      } else {
-        if (yr.imu_silent) out.conditions |= kImuSilent;
-        if (yr.bias_runaway) out.conditions |= kImuBias;
       }
       yaw_from_imu_ = yr.from_imu;
       out.state.yaw_rate_from_imu = yr.from_imu;

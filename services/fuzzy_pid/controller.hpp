@@ -118,6 +118,7 @@ class Controller {
   std::array<double, 4> filtered_reference_{};  // the reference through the same filter
   std::array<double, 3> filtered_body_reference_{};  // the outer loop's, likewise
   YawRate yaw_rate_;
+  YawRate::Result yaw_;             // this cycle's judgement of the gyro
   double filtered_yaw_rate_ = 0.0;  // the wz channel's measurement through the same filter
   bool yaw_from_imu_ = false;       // the source of the last cycle
   bool have_filtered_ = false;
