@@ -85,7 +85,9 @@ void describe(cs::service::Service& s, std::uint32_t before, std::uint32_t now) 
     if (on(Condition::kImuSilent)) {
       s.diagnose(L::Warn, "imu.silent", 0, "no usable ImuState: the yaw-rate loop measures the odometry instead");
     } else {
-      s.diagnose(L::Info, "imu.silent", 0, "ImuState fresh again: the yaw-rate loop measures the gyro");
+      // A key of its own: Service::diagnose sends a key at most once a
+      // second, and a silence shorter than that must still be seen to end.
+      s.diagnose(L::Info, "imu.silent.cleared", 0, "ImuState fresh again: the yaw-rate loop measures the gyro");
     }
   }
   if (changed(Condition::kImuBias)) {
@@ -93,7 +95,7 @@ void describe(cs::service::Service& s, std::uint32_t before, std::uint32_t now) 
       s.diagnose(L::Error, "imu.bias", 0,
                  "the gyro's bias estimate is beyond its bound: the yaw-rate loop measures the odometry instead");
     } else {
-      s.diagnose(L::Info, "imu.bias", 0, "the gyro's bias estimate is back within its bound");
+      s.diagnose(L::Info, "imu.bias.cleared", 0, "the gyro's bias estimate is back within its bound");
     }
   }
   if (changed(Condition::kSaturated) && on(Condition::kSaturated)) {

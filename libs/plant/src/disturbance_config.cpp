@@ -17,10 +17,11 @@ namespace {
 
 constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 
-// One value for all four wheels, or four.
+// One value for all four wheels, or four; absent: as they were.
 template <class C>
-std::array<double, 4> per_wheel(const config::Node& section, std::string_view key, double fallback, const C& c) {
-  std::array<double, 4> out{fallback, fallback, fallback, fallback};
+std::array<double, 4> per_wheel(const config::Node& section, std::string_view key, const std::array<double, 4>& current,
+                                const C& c) {
+  std::array<double, 4> out = current;
   const auto n = section.child(key);
   if (!n) return out;
   if (n->is_sequence()) return section.get<std::array<double, 4>>(key, c);
@@ -63,22 +64,28 @@ void read_disturbances(const config::Node& section, Disturbances& d, ChassisPara
     d.payload_step.at_s = n->get<double>("at_s", in_range(0.0, 1e6));
     d.payload_step.change = read_payload(*n, true);
   }
-  d.wheel_radius_scale = per_wheel(section, "wheel_radius_scale", 1.0, in_range(0.8, 1.2));
+  d.wheel_radius_scale = per_wheel(section, "wheel_radius_scale", d.wheel_radius_scale, in_range(0.8, 1.2));
   if (auto n = section.child("roller_ripple")) {
     chassis.roller_ripple.rollers = n->get<int>("rollers", in_range(1, 100));
     chassis.roller_ripple.amplitude = n->get<double>("amplitude", in_range(0.0, 0.099));
-    chassis.roller_ripple.phase_rad = per_wheel(*n, "phase_rad", 0.0, in_range(-10.0, 10.0));
+    chassis.roller_ripple.phase_rad = per_wheel(*n, "phase_rad", chassis.roller_ripple.phase_rad, in_range(-10.0, 10.0));
   }
   if (auto n = section.child("drives")) {
-    const auto gain = per_wheel(*n, "gain_scale", 1.0, in_range(0.01, 10.0));
-    const auto lag = per_wheel(*n, "torque_lag_ms", 0.0, in_range(0.0, 1000.0));
-    const auto limit = per_wheel(*n, "torque_limit_scale", 1.0, in_range(0.01, 2.0));
+    std::array<double, 4> gain{}, lag{}, limit{};
+    for (std::size_t i = 0; i < 4; ++i) {
+      gain[i] = d.drives[i].gain_scale;
+      lag[i] = d.drives[i].torque_lag_s * 1e3;
+      limit[i] = d.drives[i].torque_limit_scale;
+    }
+    gain = per_wheel(*n, "gain_scale", gain, in_range(0.01, 10.0));
+    lag = per_wheel(*n, "torque_lag_ms", lag, in_range(0.0, 1000.0));
+    limit = per_wheel(*n, "torque_limit_scale", limit, in_range(0.01, 2.0));
     for (std::size_t i = 0; i < 4; ++i) d.drives[i] = {gain[i], lag[i] * 1e-3, limit[i]};
   }
   if (auto n = section.child("torque_ripple")) {
     d.torque_ripple.amplitude = n->get<double>("amplitude", in_range(0.0, 0.99));
     d.torque_ripple.per_rev = n->get<int>("per_rev", in_range(1, 1000));
-    d.torque_ripple.phase_rad = per_wheel(*n, "phase_rad", 0.0, in_range(-10.0, 10.0));
+    d.torque_ripple.phase_rad = per_wheel(*n, "phase_rad", d.torque_ripple.phase_rad, in_range(-10.0, 10.0));
   }
   if (auto ground = section.child("ground")) {
     if (auto s = ground->child("slope")) {
@@ -113,7 +120,7 @@ void read_disturbances(const config::Node& section, Disturbances& d, ChassisPara
       if (e.kind == EncoderFaultKind::Noise) {
         e.speed_noise_radps = f.get<double>("speed_noise_radps", in_range(0.0, 100.0));
       }
-      if (d.encoders[wheel].kind != EncoderFaultKind::None) f.at("wheel").fail("a second fault for this wheel");
+      if (d.encoders[wheel].kind != EncoderFaultKind::None) f.at("wheel").fail("this wheel's encoder has a fault already");
       d.encoders[wheel] = e;
     }
   }

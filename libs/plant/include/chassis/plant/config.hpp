@@ -30,9 +30,12 @@ EncoderParams read_encoder(const config::Node& section);
 
 // A `disturbances` section (libs/plant/README.md, "Disturbances"): payload,
 // payload_step, wheel_radius_scale, roller_ripple, drives, torque_ripple,
-// ground (slope, patches), encoders. Every key optional; what is absent is
-// not disturbed. The ground and the roller ripple go into `chassis` (read
-// it first: a patch's rolling resistance defaults to the chassis').
+// ground (slope, patches), encoders. Every key optional: the section's keys
+// are applied to `disturbances` and `chassis`, what it leaves out stays as
+// it was (so a vehicle's section and then a scenario's can be applied in
+// turn; patches and encoder faults add up). The ground and the roller ripple
+// go into `chassis` (read it first: a patch's rolling resistance defaults to
+// the chassis').
 void read_disturbances(const config::Node& section, Disturbances& disturbances, ChassisParams& chassis);
 
 // An `imu` section: enabled, rate_hz, position_m, gyro {noise_density_dps_per_rthz,

@@ -1,0 +1,166 @@
+// fuzzy_pid's gyro yaw-rate channel as real processes: the sim publishing
+// ImuState with a scheduled silence (its imu.fault.silent_s), fuzzy_pid with
+// outer_loop.yaw_rate: imu, WheelTargets from this test. When the IMU falls
+// silent the controller's state says it measures the odometry and an
+// imu.silent Diagnostic comes; when it speaks again the gyro is back, with
+// an info Diagnostic. (The exact timing — the first control cycle after the
+// timeout — is tests/unit/fuzzy_pid_imu_test.cpp's; here it is the service.)
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "chassis/dds/dds.hpp"
+#include "chassis/service/topics.hpp"
+#include "chassis/testing/process.hpp"
+
+namespace chassis {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+using testing::Process;
+
+std::string read(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A deploy-shaped folder whose config files are the shipped ones plus the
+// lines given, and whose other folders link to the shipped ones, so that
+// the relative paths inside the files still resolve.
+std::string write_config(const testing::TempDir& dir, const std::string& sub, const std::string& name,
+                         const std::string& shipped, const std::string& replace, const std::string& with,
+                         const std::string& append) {
+  for (const char* d : {"vehicles", "control"}) {
+    const fs::path link = fs::path(dir.path()) / d;
+    if (!fs::exists(link)) fs::create_directory_symlink(testing::source_path(std::string("deploy/") + d), link);
+  }
+  fs::create_directories(fs::path(dir.path()) / sub);
+  std::string text = read(testing::source_path(shipped));
+  if (!replace.empty()) {
+    const auto at = text.find(replace);
+    if (at == std::string::npos) throw std::runtime_error(shipped + " has no '" + replace + "' any more: update the test");
+    text.replace(at, replace.size(), with);
+  }
+  const auto path = fs::path(dir.path()) / sub / name;
+  std::ofstream(path) << text << append;
+  return path.string();
+}
+
+TEST(FuzzyPidImu, ASilentImuIsDiagnosedAndTheGyroTakenBackWhenItReturns) {
+  const testing::TempDir dir;
+  fs::create_directories(fs::path(dir.path()) / "sim");
+  fs::create_symlink(testing::source_path("deploy/sim/drive_curtis1236.yaml"),
+                     fs::path(dir.path()) / "sim" / "drive_curtis1236.yaml");
+  // The sim's IMU falls silent from 6 s to 7 s of its time.
+  const auto sim_config = write_config(dir, "sim", "sim.yaml", "deploy/sim/sim.yaml", "", "",
+                                       "\nimu:\n  enabled: true\n  rate_hz: 100\n"
+                                       "  gyro: {noise_density_dps_per_rthz: 0.008, bias_dps: 0.3}\n"
+                                       "  fault: {silent_s: [6, 7]}\n");
+  const auto pid_config = write_config(dir, "config", "fuzzy_pid.yaml", "deploy/config/fuzzy_pid.yaml",
+                                       "  enabled: false ",
+                                       "  enabled: true\n  channels: [wz]\n  yaw_rate: imu\n  imu: {timeout_ms: 60}\n  #", "");
+  const auto iso = testing::isolate_dds();
+  // The sim under SCHED_FIFO, as the deployments run it (sim.yaml's
+  // process_priority): at normal priority on a loaded machine it can fall
+  // behind by more than the IMU timeout, and each such moment is a real
+  // (short) silence for the controller, whose diagnostics would then be
+  // rate-limited away from the one this test schedules.
+  Process sim({"/usr/bin/chrt", "-f", "70", testing::bin("sim"), "--config", sim_config}, iso.env());
+  Process pid({testing::bin("fuzzy_pid"), "--config", pid_config}, iso.env());
+  ASSERT_TRUE(sim.wait_for_output("sim ready", 20s)) << sim.output();
+  ASSERT_TRUE(pid.wait_for_output("fuzzy_pid ready", 20s)) << pid.output();
+
+  dds::ParticipantOptions o;
+  o.domain_id = iso.domain;
+  o.partition = iso.partition;
+  o.name = "fuzzy_pid_imu_test";
+  dds::Participant p(o);
+  // Everything is recorded, then judged: on a loaded machine the sim (not
+  // real-time here) can fall behind by more than the 25 ms timeout, and the
+  // controller then rightly measures the odometry for a moment; the
+  // scheduled silence is the one gap of about a second.
+  struct State {
+    std::int64_t stamp_ns;
+    bool from_imu;
+  };
+  struct Diag {
+    std::int64_t t_ns;
+    msg::DiagnosticLevel level;
+  };
+  std::mutex m;
+  std::vector<std::int64_t> imu_stamps;
+  std::vector<State> states;
+  std::vector<Diag> diags;
+  auto imu_reader = topics::reader(p, topics::imu, [&](const msg::ImuState& s, const dds::SampleInfo&) {
+    std::lock_guard l(m);
+    imu_stamps.push_back(s.header.stamp_ns);
+  });
+  auto state_reader =
+      topics::reader(p, topics::controller_state, [&](const msg::ControllerState& s, const dds::SampleInfo&) {
+        std::lock_guard l(m);
+        states.push_back({s.header.stamp_ns, s.yaw_rate_from_imu});
+      });
+  auto diag_reader = topics::reader(p, topics::diagnostics, [&](const msg::Diagnostic& d, const dds::SampleInfo&) {
+    std::lock_guard l(m);
+    if (d.key.str() == "imu.silent" || d.key.str() == "imu.silent.cleared") diags.push_back({d.header.stamp_ns, d.level});
+  });
+  // As the distributor would: the vehicle held at rest, enabled, at 50 Hz,
+  // until well after the silence (6-7 s of the sim's time).
+  auto targets = topics::writer(p, topics::wheel_targets);
+  msg::WheelTargets t{};
+  t.enable = true;
+  t.scale = 1.0;
+  const auto until = std::chrono::steady_clock::now() + 10s;
+  while (std::chrono::steady_clock::now() < until) {
+    targets.write(t);
+    std::this_thread::sleep_for(20ms);
+  }
+  std::lock_guard l(m);
+  const std::string context = "\nsim:\n" + sim.output() + "\nfuzzy_pid:\n" + pid.output();
+  ASSERT_GT(imu_stamps.size(), 300u) << context;
+  // The scheduled silence: the longest gap between samples (all stamps are
+  // this machine's wall clock).
+  std::size_t gap = 0;
+  for (std::size_t i = 1; i < imu_stamps.size(); ++i) {
+    if (imu_stamps[i] - imu_stamps[i - 1] > imu_stamps[gap + 1] - imu_stamps[gap]) gap = i - 1;
+  }
+  const std::int64_t last = imu_stamps[gap], back = imu_stamps[gap + 1];
+  ASSERT_GT(back - last, 800'000'000) << "no second of silence seen" << context;
+  // Before it the gyro was measured; during it never (from the 60 ms
+  // timeout + a control period + the hop after the last sample, with 65 ms
+  // to spare for this machine); after it, again.
+  int before = 0, during = 0, during_imu = 0, after_imu = 0;
+  for (const auto& st : states) {
+    if (st.stamp_ns < last && st.from_imu) ++before;
+    if (st.stamp_ns > last + 135'000'000 && st.stamp_ns < back) {
+      ++during;
+      if (st.from_imu) ++during_imu;
+    }
+    if (st.stamp_ns > back + 100'000'000 && st.from_imu) ++after_imu;
+  }
+  EXPECT_GT(before, 100) << "the wz channel never measured the gyro" << context;
+  EXPECT_GT(during, 50) << context;
+  EXPECT_EQ(during_imu, 0) << "the gyro was used while it was silent" << context;
+  EXPECT_GT(after_imu, 50) << "the gyro was not taken back" << context;
+  // Said so: a warning for it, an info once back (imu.silent.cleared).
+  // Service::diagnose sends a key at most once a second, so after a
+  // load-made fall-back just before the silence its warning may be held
+  // back: allow for a second.
+  bool warned = false, told_back = false;
+  for (const auto& d : diags) {
+    if (d.level == msg::DiagnosticLevel::Warn && d.t_ns > last && d.t_ns < last + 1'200'000'000) warned = true;
+    if (d.level == msg::DiagnosticLevel::Info && d.t_ns > back && d.t_ns < back + 1'200'000'000) told_back = true;
+  }
+  EXPECT_TRUE(warned) << "no imu.silent warning for the silence" << context;
+  EXPECT_TRUE(told_back) << "no imu.silent info when the gyro was back" << context;
+}
+
+}  // namespace
+}  // namespace chassis
