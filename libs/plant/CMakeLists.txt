@@ -10,7 +10,8 @@ add_library(chassis_plant SHARED
   src/disturbance.cpp
   src/imu.cpp
   src/config.cpp
-  src/disturbance_config.cpp)
+  src/disturbance_config.cpp
+  src/first_order_motor.cpp)
 add_library(chassis::plant ALIAS chassis_plant)
 target_include_directories(chassis_plant PUBLIC include)
 target_link_libraries(chassis_plant PUBLIC chassis::options chassis::kinematics chassis::config Eigen3::Eigen)
