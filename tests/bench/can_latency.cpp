@@ -184,11 +184,16 @@ int in_process(const std::string& vendor, int samples, double rate) {
   });
   cs::dds::Participant controller(options("controller@bench", vendor));
   auto writer = cs::topics::writer(controller, cs::topics::motor_commands);
-  for (int i = 0; i < 500 && (writer.matched() < 1 || !out.running); ++i) std::this_thread::sleep_for(10ms);
+  // Both ends matched: a writer that sees the reader before the reader sees
+  // it loses the at-rest commands, and without one the restart interlock
+  // never opens.
+  for (int i = 0; i < 500 && (writer.matched() < 1 || reader.matched() < 1 || !out.running); ++i) {
+    std::this_thread::sleep_for(10ms);
+  }
   int rc = cs::exit_code::kFailure;
   if (!out.running) {
     std::fprintf(stderr, "can_latency: the simulated drives did not start\n");
-  } else if (writer.matched() < 1) {
+  } else if (writer.matched() < 1 || reader.matched() < 1) {
     std::fprintf(stderr, "can_latency: the DDS reader never matched\n");
   } else {
     char what[96];
