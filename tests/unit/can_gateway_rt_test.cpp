@@ -19,6 +19,7 @@
 #include "chassis/core/units.hpp"
 #include "chassis/testing/allocations.hpp"
 #include "chassis/testing/process.hpp"
+#include "can_gateway_outputs.hpp"
 #include "gateway.hpp"
 #include "handoff.hpp"
 #include "io_loop.hpp"
@@ -73,28 +74,7 @@ class RingBus final : public can::Bus {
   can::BusStats stats_{};
 };
 
-struct Texts final : Outputs {
-  std::vector<std::pair<std::string, std::string>> diags;
-  int states = 0;
-  bool started_ = false, engaged = false;
-  void wheel_state(msg::WheelState&) override { ++states; }
-  void diagnostic(msg::DiagnosticLevel, const std::string& key, std::uint32_t, const std::string& m) override {
-    diags.emplace_back(key, m);
-  }
-  void estop(bool engage, const std::string&) override { engaged = engage; }
-  void started() override { started_ = true; }
-  [[nodiscard]] std::string message(const std::string& key) const {
-    for (auto it = diags.rbegin(); it != diags.rend(); ++it) {
-      if (it->first == key) return it->second;
-    }
-    return "";
-  }
-};
-
-GatewayConfig config_for(const std::string& file) {
-  const auto path = testing::source_path(file);
-  return load_config(config::Node::load_file(path), [&](const std::string& p) { return std::filesystem::path(path).parent_path() / p; });
-}
+using testing_support::config_for;
 
 can::Frame frame(std::uint32_t id, std::initializer_list<std::uint8_t> bytes, bool extended = false) {
   can::Frame f;
@@ -121,7 +101,7 @@ TEST(CanGatewayRealTime, NoHeapAllocationOnTheIoThreadOnceRunning) {
   Gateway gateway(config, ring, handoff);
   IoLoop loop(gateway, ring);
   Narrator narrator(config, gateway.links(), ring.name());
-  Texts texts;
+  testing_support::Recorder texts;
 
   // The drives' side of one pass: what the gateway sent reaches the drives,
   // what they answer comes back. Uncounted: the simulated drives allocate.
@@ -140,7 +120,7 @@ TEST(CanGatewayRealTime, NoHeapAllocationOnTheIoThreadOnceRunning) {
   };
   auto publish = [&] {
     handoff.drain(
-        0, [&](const Event& e) { narrator.narrate(e, texts); }, [&](const msg::WheelState&) { ++texts.states; });
+        0, [&](const Event& e) { narrator.narrate(e, texts); }, [&](const msg::WheelState& w) { texts.states.push_back(w); });
   };
   std::vector<can::Frame> power_on;
   for (auto& d : drives) d->power_on(clock::monotonic_ns(), power_on);
@@ -158,7 +138,7 @@ TEST(CanGatewayRealTime, NoHeapAllocationOnTheIoThreadOnceRunning) {
     std::this_thread::sleep_for(200us);
   }
   ASSERT_EQ(gateway.state(), State::Running) << gateway.fault_reason();
-  ASSERT_TRUE(texts.started_);
+  ASSERT_TRUE(texts.started_called);
 
   // Warm up: a zero command opens the restart interlock, then motion; every
   // path below once, so that reused buffers have reached their size. The
@@ -215,7 +195,7 @@ TEST(CanGatewayRealTime, NoHeapAllocationOnTheIoThreadOnceRunning) {
   EXPECT_EQ(handoff.dropped(), 0u);
 
   // What the publisher made of it is what the core used to say.
-  EXPECT_GT(texts.states, 100);
+  EXPECT_GT(texts.states.size(), 100u);
   EXPECT_NE(texts.message("can.frame.unknown").find("frame from no configured drive: 6F0#010203"), std::string::npos)
       << texts.message("can.frame.unknown");
   EXPECT_NE(texts.message("can.foreign_sync").find("a SYNC from another producer"), std::string::npos);

@@ -11,6 +11,7 @@
 #include "chassis/can/virtual_bus.hpp"
 #include "chassis/canopen_sim/virtual_drive.hpp"
 #include "chassis/testing/process.hpp"
+#include "can_gateway_outputs.hpp"
 #include "gateway.hpp"
 
 namespace chassis::can_gateway {
@@ -18,44 +19,8 @@ namespace {
 
 constexpr std::int64_t kMs = 1'000'000;
 
-struct Recorder final : Outputs {
-  std::vector<msg::WheelState> states;
-  std::vector<std::int64_t> state_ns;
-  std::vector<std::pair<std::string, std::string>> diags;  // key, message
-  std::vector<std::pair<bool, std::string>> estops;
-  bool started_called = false;
-  std::int64_t now = 0;
-  bool estop_engaged = false;
-
-  void wheel_state(msg::WheelState& s) override {
-    states.push_back(s);
-    state_ns.push_back(now);
-  }
-  void diagnostic(msg::DiagnosticLevel, const std::string& key, std::uint32_t, const std::string& m) override {
-    diags.emplace_back(key, m);
-  }
-  void estop(bool engage, const std::string& reason) override {
-    estops.emplace_back(engage, reason);
-    estop_engaged = engage;
-  }
-  void started() override { started_called = true; }
-  [[nodiscard]] bool has(const std::string& key) const {
-    return std::any_of(diags.begin(), diags.end(), [&](const auto& d) { return d.first == key; });
-  }
-  [[nodiscard]] std::string message(const std::string& key) const {
-    for (auto it = diags.rbegin(); it != diags.rend(); ++it) {
-      if (it->first == key) return it->second;
-    }
-    return "";
-  }
-};
-
-GatewayConfig config_for(const std::string& file) {
-  const auto path = testing::source_path(file);
-  const auto root = config::Node::load_file(path);
-  auto c = load_config(root, [&](const std::string& p) { return std::filesystem::path(path).parent_path() / p; });
-  return c;
-}
+using testing_support::config_for;
+using testing_support::Recorder;
 
 struct Stand {
   explicit Stand(const std::string& config_file = "deploy/config/can_gateway.yaml") : config(config_for(config_file)) {
