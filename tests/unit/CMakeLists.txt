@@ -31,6 +31,8 @@ chassis_test(fuzzy_pid_test SOURCES fuzzy_pid_test.cpp LIBS chassis::control cha
 target_compile_definitions(fuzzy_pid_test PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 chassis_test(fuzzy_pid_controller_test SOURCES fuzzy_pid_controller_test.cpp LIBS chassis_fuzzy_pid chassis::config chassis::test_support
              chassis::counting_allocator)
+chassis_test(fuzzy_pid_imu_test SOURCES fuzzy_pid_imu_test.cpp LIBS chassis_fuzzy_pid chassis::config chassis::test_support
+             chassis::counting_allocator)
 chassis_test(fuzzy_pid_latch_test SOURCES fuzzy_pid_latch_test.cpp LIBS chassis_fuzzy_pid chassis::config chassis::test_support
              chassis::counting_allocator)
 chassis_test(dds_vendor_config_test SOURCES dds_vendor_config_test.cpp LIBS chassis::dds)
@@ -39,6 +41,7 @@ chassis_test(dds_fastdds_profiles_test SOURCES dds_fastdds_profiles_test.cpp LIB
 # The plant tests also check the shipped deploy/sim configuration (test
 # support finds it in the source tree).
 chassis_test(plant_test SOURCES plant_test.cpp LIBS chassis::plant chassis::test_support)
+chassis_test(disturbance_test SOURCES disturbance_test.cpp LIBS chassis::plant chassis::test_support)
 chassis_test(sim_frontend_test SOURCES sim_frontend_test.cpp LIBS sim_frontend chassis::test_support)
 chassis_test(planner_test SOURCES planner_test.cpp LIBS chassis_planner chassis::test_support)
 chassis_test(ros_adapter_test SOURCES ros_adapter_test.cpp LIBS chassis_ros_adapter)
