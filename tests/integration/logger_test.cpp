@@ -146,7 +146,13 @@ TEST_F(Logger, RecordsTypesItDoesNotKnowAndInfoAndExportWork) {
     EXPECT_EQ(unk->metadata.at("dds.type_name"), "other::Counter");
     EXPECT_GT(r.statistics().channel_message_counts.at(unk->id), 50u);
     EXPECT_EQ(r.schemas().size(), msg::kTopicTypes.size());
-    for (const auto& [id, s] : r.schemas()) EXPECT_EQ(s.encoding, "omgidl");
+    // The stack's types as OMG IDL, the ROS types (idl/ros) as ROS tools write them.
+    for (const auto& [id, s] : r.schemas()) {
+      const auto* t = std::find_if(msg::kTopicTypes.begin(), msg::kTopicTypes.end(),
+                                   [&](const auto& k) { return k.name == s.name || k.ros_name == s.name; });
+      ASSERT_NE(t, msg::kTopicTypes.end()) << s.name;
+      EXPECT_EQ(s.encoding, t->ros_name.empty() ? "omgidl" : "ros2msg") << s.name;
+    }
   }
   Process info({testing::bin("logger"), "info", path("u.mcap")});
   EXPECT_EQ(info.wait(20s), exit_code::kOk) << info.output();
@@ -480,7 +486,16 @@ TEST_F(Logger, RotatesBySizeEveryFileComplete) {
     mcap::Reader r(f);
     EXPECT_TRUE(r.has_summary()) << f;
     total += r.statistics().message_count;
-    EXPECT_LT(r.file_size(), 80u * 1024) << f;
+    // Rotation at 50 KiB (the schemas and channels counted) overshoots by a
+    // chunk and the summary, which repeats the schemas and channels: with the
+    // ROS types' long definitions, ~31 KB of a file.
+    std::uint64_t fixed = 0;
+    for (const auto& [id, sc] : r.schemas()) fixed += sc.name.size() + sc.encoding.size() + sc.data.size();
+    for (const auto& [id, c] : r.channels()) {
+      fixed += c.topic.size() + c.message_encoding.size();
+      for (const auto& [k, v] : c.metadata) fixed += k.size() + v.size();
+    }
+    EXPECT_LT(r.file_size(), 80u * 1024 + fixed) << f << " (schemas and channels " << fixed << " bytes)";
   }
   EXPECT_GT(total, 1000u);
 }
