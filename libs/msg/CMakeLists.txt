@@ -10,6 +10,7 @@ set(CHASSIS_IDL_FILES
   ${PROJECT_SOURCE_DIR}/idl/system.idl
   ${PROJECT_SOURCE_DIR}/idl/recorder.idl
   ${PROJECT_SOURCE_DIR}/idl/health.idl
+  ${PROJECT_SOURCE_DIR}/idl/sensor.idl
   # ROS 2 messages under their DDS names (idl/ros/builtin_interfaces.idl)
   ${PROJECT_SOURCE_DIR}/idl/ros/builtin_interfaces.idl
   ${PROJECT_SOURCE_DIR}/idl/ros/std_msgs.idl

@@ -73,6 +73,10 @@ chassis_fuzz_target(mcap_fuzz SOURCES mcap_fuzz.cpp LIBS chassis::mcap MAX_LEN 1
 # The CDR deserialiser of every topic type (every msg::TypeId), with a round-trip check.
 chassis_fuzz_target(cdr_fuzz SOURCES cdr_fuzz.cpp LIBS chassis::dds MAX_LEN 1024)
 
+# What the Foxglove bridge parses from its clients (services/bridge).
+chassis_fuzz_target(bridge_client_fuzz SOURCES bridge_client_fuzz.cpp LIBS chassis_bridge_core
+                    SEEDS tests/fuzz/bridge_corpus MAX_LEN 4096)
+
 if(CHASSIS_FUZZ)
   file(WRITE "${PROJECT_BINARY_DIR}/tests/fuzz_targets.txt" "${CHASSIS_FUZZ_TARGETS}")
 endif()

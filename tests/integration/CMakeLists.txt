@@ -37,6 +37,9 @@ target_compile_definitions(fuzzy_fuzzylite_test PRIVATE CHASSIS_SOURCE_DIR="${PR
 chassis_test(closed_loop_test SOURCES closed_loop_test.cpp LIBS chassis::service chassis::core chassis::test_support
              LABELS integration RUN_SERIAL)
 add_dependencies(closed_loop_test sim distributor fuzzy_pid)
+chassis_test(fuzzy_pid_imu_service_test SOURCES fuzzy_pid_imu_test.cpp LIBS chassis::service chassis::core chassis::test_support
+             LABELS integration RUN_SERIAL)
+add_dependencies(fuzzy_pid_imu_service_test sim fuzzy_pid)
 chassis_test(operator_chain_test SOURCES operator_chain_test.cpp
              LIBS chassis::service chassis::kinematics chassis::test_support LABELS integration)
 add_dependencies(operator_chain_test teleop planner)
@@ -66,7 +69,7 @@ add_dependencies(stack_safety_test sim distributor fuzzy_pid planner teleop)
 # Deployment: every shipped file checks on every host; health reports,
 # chassis-status and clock offsets on one machine (tests/netns: several).
 chassis_test(deploy_files_test SOURCES deploy_files_test.cpp LIBS chassis::test_support LABELS integration)
-add_dependencies(deploy_files_test chassis-launch sim distributor fuzzy_pid planner teleop logger can_gateway ros_adapter)
+add_dependencies(deploy_files_test chassis-launch sim distributor fuzzy_pid planner teleop logger can_gateway ros_adapter bridge)
 chassis_test(health_test SOURCES health_test.cpp LIBS chassis::dds chassis::service chassis::core chassis::test_support
              LABELS integration)
 add_dependencies(health_test chassis-launch chassis-status distributor)
@@ -75,9 +78,22 @@ add_dependencies(health_test chassis-launch chassis-status distributor)
 # every service of every shipped deployment is started with CHASSIS_CONFIG_RULES.
 chassis_test(config_docs_test SOURCES config_docs_test.cpp LIBS chassis_launcher chassis_teleop chassis::control
              chassis::test_support LABELS integration TIMEOUT 180)
-add_dependencies(config_docs_test sim distributor fuzzy_pid planner teleop logger can_gateway ros_adapter)
+add_dependencies(config_docs_test sim distributor fuzzy_pid planner teleop logger can_gateway ros_adapter bridge)
 # The topic catalog (libs/service) against writers in this process.
 chassis_test(topic_catalog_test SOURCES topic_catalog_test.cpp LIBS chassis::service chassis::dds chassis::test_support LABELS integration)
+
+# The Foxglove bridge on a live sim stack with real clients (Node.js: Foxglove's
+# protocol client and decoders; Chromium for the status page). Its tests share
+# one stack and run in order in one process, so it is one ctest test rather
+# than one per gtest case (gtest_discover_tests would start the stack six times).
+find_package(nlohmann_json 3 REQUIRED)
+add_executable(bridge_stack_test bridge_stack_test.cpp)
+target_link_libraries(bridge_stack_test PRIVATE chassis::options GTest::gtest GTest::gtest_main chassis::service
+                      chassis::core chassis::test_support nlohmann_json::nlohmann_json)
+set_target_properties(bridge_stack_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/tests")
+add_dependencies(bridge_stack_test bridge sim distributor fuzzy_pid planner logger_traffic chassis-status)
+add_test(NAME bridge_stack_test COMMAND bridge_stack_test)
+set_tests_properties(bridge_stack_test PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 420)
 
 # ROS 2 on the wire (services/ros_adapter): a DDS participant that knows no
 # stack type (ros_probe), driven by tests/js/ros_wire.mjs with the npm ROS 2

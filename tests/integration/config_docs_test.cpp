@@ -116,7 +116,7 @@ void collect_from_services(Rules& rules, std::vector<Refusal>& refused) {
   const std::vector<std::pair<std::string, std::vector<std::string>>> by_name = {
       {"planner", {"planner"}},         {"teleop", {"teleop"}},          {"fuzzy_pid", {"fuzzy_pid"}},
       {"distributor", {"distributor"}}, {"can_gateway", {"can_gateway"}}, {"recorder", {"logger", "record"}},
-      {"replay_operator", {"logger", "replay"}}};
+      {"replay_operator", {"logger", "replay"}}, {"bridge", {"bridge"}}, {"ros_adapter", {"ros_adapter"}}};
   std::set<std::string> started;
   for (const auto& argv : seen) {
     for (std::size_t i = 0; i + 1 < argv.size(); ++i) {
@@ -202,6 +202,7 @@ std::vector<std::string> readmes_for(const std::string& file) {
       {std::regex(R"(deploy/config/fuzzy_pid.*\.yaml)"), "services/fuzzy_pid/README.md"},
       {std::regex(R"(deploy/config/can_gateway.*\.yaml)"), "services/can_gateway/README.md"},
       {std::regex(R"(deploy/config/ros_adapter.*\.yaml)"), "services/ros_adapter/README.md"},
+      {std::regex(R"(deploy/config/bridge.*\.yaml)"), "services/bridge/README.md"},
       {std::regex(R"(deploy/sim/.*\.yaml)"), "services/sim/README.md"},
       {std::regex(R"(deploy/scenarios/.*\.yaml)"), "deploy/scenarios/README.md"},
       {std::regex(R"(deploy/vehicles/.*\.yaml)"), "deploy/vehicles/README.md"},

@@ -33,6 +33,8 @@ chassis_test(fuzzy_pid_test SOURCES fuzzy_pid_test.cpp LIBS chassis::control cha
 target_compile_definitions(fuzzy_pid_test PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 chassis_test(fuzzy_pid_controller_test SOURCES fuzzy_pid_controller_test.cpp LIBS chassis_fuzzy_pid chassis::config chassis::test_support
              chassis::counting_allocator)
+chassis_test(fuzzy_pid_imu_test SOURCES fuzzy_pid_imu_test.cpp LIBS chassis_fuzzy_pid chassis::config chassis::test_support
+             chassis::counting_allocator)
 chassis_test(fuzzy_pid_latch_test SOURCES fuzzy_pid_latch_test.cpp LIBS chassis_fuzzy_pid chassis::config chassis::test_support
              chassis::counting_allocator)
 chassis_test(dds_vendor_config_test SOURCES dds_vendor_config_test.cpp LIBS chassis::dds)
@@ -41,6 +43,7 @@ chassis_test(dds_fastdds_profiles_test SOURCES dds_fastdds_profiles_test.cpp LIB
 # The plant tests also check the shipped deploy/sim configuration (test
 # support finds it in the source tree).
 chassis_test(plant_test SOURCES plant_test.cpp LIBS chassis::plant chassis::test_support)
+chassis_test(disturbance_test SOURCES disturbance_test.cpp LIBS chassis::plant chassis::test_support)
 chassis_test(sim_frontend_test SOURCES sim_frontend_test.cpp LIBS sim_frontend chassis::test_support)
 chassis_test(planner_test SOURCES planner_test.cpp LIBS chassis_planner chassis::test_support)
 chassis_test(ros_adapter_test SOURCES ros_adapter_test.cpp LIBS chassis_ros_adapter)
@@ -57,3 +60,4 @@ chassis_test(dds_config_test SOURCES dds_config_test.cpp LIBS chassis_launcher c
              chassis::test_support)
 chassis_test(systemd_units_test SOURCES systemd_units_test.cpp LIBS chassis_launcher chassis::test_support)
 chassis_test(status_test SOURCES status_test.cpp LIBS chassis_status chassis::test_support)
+chassis_test(bridge_test SOURCES bridge_test.cpp LIBS chassis_bridge_core chassis::service)

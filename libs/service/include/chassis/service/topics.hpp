@@ -26,6 +26,8 @@ inline const Topic<msg::WheelTargets> wheel_targets{"chassis/wheel_targets", dds
 inline const Topic<msg::MotorCommands> motor_commands{"chassis/motor_commands", dds::Qos::setpoint()};
 // High-rate state: only the newest sample matters.
 inline const Topic<msg::WheelState> wheel_state{"chassis/wheel_state", dds::Qos::state()};
+// IMU driver (or sim) -> fuzzy_pid's yaw-rate channel: high-rate state, newest wins.
+inline const Topic<msg::ImuState> imu{"chassis/imu", dds::Qos::state()};
 inline const Topic<msg::Odometry> odometry{"chassis/odometry", dds::Qos::state()};
 inline const Topic<msg::ControllerState> controller_state{"chassis/controller_state", dds::Qos::state()};
 inline const Topic<msg::LoopStats> loop_stats{"chassis/loop_stats", dds::Qos::state()};
@@ -43,6 +45,8 @@ inline const Topic<msg::EStop> estop{"chassis/estop", dds::Qos::latched().with_d
 // the logger does not replay them.
 inline const Topic<msg::ServiceStatus> service_status{"chassis/health/service", dds::Qos::latched()};
 inline const Topic<msg::LauncherStatus> launcher_status{"chassis/health/launcher", dds::Qos::latched()};
+// The Foxglove bridge's clients, channels and drop counts (services/bridge).
+inline const Topic<msg::BridgeStatus> bridge_status{"chassis/health/bridge", dds::Qos::latched()};
 // The logger's remote control (services/logger). Commands must all arrive;
 // each recorder and replayer latches its own status for late joiners.
 inline const Topic<msg::RecorderCommand> recorder_command{"chassis/recorder/command", dds::Qos::events()};
