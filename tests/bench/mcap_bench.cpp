@@ -7,6 +7,7 @@
 // (150 bytes) on 4 channels, zstd level 1, 1 MiB chunks, like the recorder's.
 //
 //   mcap_bench [benchmark flags...]       # docs/benchmarks.md ("MCAP reader")
+//   mcap_bench --once NAME                # one run of NAME's work, for callgrind
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
@@ -74,73 +75,70 @@ const Files& files() {
   return f;
 }
 
-void OpenClosed(benchmark::State& state) {
-  const auto path = files().closed.string();
-  for (auto _ : state) {
-    mc::Reader r(path);
-    benchmark::DoNotOptimize(r.chunk_indexes().size());
-  }
-}
-BENCHMARK(OpenClosed)->Unit(benchmark::kMicrosecond);
-
-void ReadAllMessages(benchmark::State& state) {
-  const auto path = files().closed.string();
+// One unit of each benchmark's work; the benchmarks repeat it, and
+// `mcap_bench --once NAME` runs it exactly once (for instruction counts
+// under valgrind --tool=callgrind, which the machine's load does not change).
+std::uint64_t open_closed() { return mc::Reader(files().closed.string()).chunk_indexes().size(); }
+std::uint64_t read_all_messages() {
   std::uint64_t n = 0;
-  for (auto _ : state) {
-    mc::Reader r(path);
-    r.read_messages([&](const mc::MessageView& v) {
-      n += v.message.data.size();
-      return true;
-    });
-  }
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * kMessages));
-  benchmark::DoNotOptimize(n);
+  mc::Reader r(files().closed.string());
+  r.read_messages([&](const mc::MessageView& v) {
+    n += v.message.data.size();
+    return true;
+  });
+  return n;
 }
-BENCHMARK(ReadAllMessages)->Unit(benchmark::kMillisecond);
-
-void OpenUnclosed(benchmark::State& state) {
-  const auto path = files().unclosed.string();
-  for (auto _ : state) {
-    mc::Reader r(path);
-    benchmark::DoNotOptimize(r.damage().has_value());
-  }
+std::uint64_t open_unclosed() { return mc::Reader(files().unclosed.string()).damage().has_value() ? 1 : 0; }
+std::uint64_t statistics_of_unclosed() {
+  mc::Reader r(files().unclosed.string());
+  return r.statistics().message_count;
 }
-BENCHMARK(OpenUnclosed)->Unit(benchmark::kMicrosecond);
-
-void StatisticsOfUnclosed(benchmark::State& state) {
-  const auto path = files().unclosed.string();
-  for (auto _ : state) {
-    mc::Reader r(path);
-    benchmark::DoNotOptimize(r.statistics().message_count);
-  }
-}
-BENCHMARK(StatisticsOfUnclosed)->Unit(benchmark::kMillisecond);
-
-void CheckEveryChunk(benchmark::State& state) {
-  const auto path = files().closed.string();
+std::uint64_t check_every_chunk() {
   std::uint64_t n = 0;
-  for (auto _ : state) {
-    mc::Reader r(path);
-    for (const auto& c : r.chunk_indexes()) n += r.chunk_records(c).size();
-  }
-  benchmark::DoNotOptimize(n);
+  mc::Reader r(files().closed.string());
+  for (const auto& c : r.chunk_indexes()) n += r.chunk_records(c).size();
+  return n;
 }
-BENCHMARK(CheckEveryChunk)->Unit(benchmark::kMillisecond);
+std::uint64_t recover() {
+  mc::WriterOptions o;
+  o.compression = mc::Compression::Zstd;
+  return mc::recover(files().unclosed.string(), files().recovered.string(), o).messages;
+}
 
-void Recover(benchmark::State& state) {
-  const auto in = files().unclosed.string();
-  const auto out = files().recovered.string();
-  for (auto _ : state) {
-    mc::WriterOptions o;
-    o.compression = mc::Compression::Zstd;
-    benchmark::DoNotOptimize(mc::recover(in, out, o).messages);
-  }
+struct Work {
+  const char* name;
+  std::uint64_t (*run)();
+};
+constexpr Work kWork[] = {{"OpenClosed", open_closed},       {"ReadAllMessages", read_all_messages},
+                          {"OpenUnclosed", open_unclosed},   {"StatisticsOfUnclosed", statistics_of_unclosed},
+                          {"CheckEveryChunk", check_every_chunk}, {"Recover", recover}};
+
+void run(benchmark::State& state, std::uint64_t (*work)()) {
+  for (auto _ : state) benchmark::DoNotOptimize(work());
 }
-BENCHMARK(Recover)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 3 && std::string(argv[1]) == "--once") {
+    const Work* chosen = nullptr;
+    for (const auto& w : kWork) {
+      if (w.name == std::string(argv[2])) chosen = &w;
+    }
+    if (chosen == nullptr) {
+      std::fprintf(stderr, "mcap_bench: no benchmark %s\n", argv[2]);
+      return 64;
+    }
+    (void)files();
+    std::printf("%s: %llu\n", chosen->name, static_cast<unsigned long long>(chosen->run()));
+    std::error_code ec;
+    fs::remove_all(files().dir, ec);
+    return 0;
+  }
+  for (const auto& w : kWork) {
+    auto* b = benchmark::RegisterBenchmark(w.name, run, w.run);
+    b->Unit(std::string(w.name).starts_with("Open") ? benchmark::kMicrosecond : benchmark::kMillisecond);
+  }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 64;
   (void)files();

@@ -217,19 +217,11 @@ void decompress_chunk(const ChunkView& h, std::vector<std::uint8_t>& out, const 
   }
 }
 
-void for_each_chunk_record(std::span<const std::uint8_t> records, std::uint64_t chunk_offset,
-                           const std::string& file, const std::function<bool(const RecordView&)>& f) {
+void throw_chunk_framing(std::span<const std::uint8_t> records, std::uint64_t off, std::uint64_t chunk_offset,
+                         const std::string& file) {
   const auto at = static_cast<std::int64_t>(chunk_offset);
-  std::string why;
-  for (std::uint64_t off = 0; off < records.size();) {
-    const auto r = record_at(records, off, records.size(), chunk_offset, &why);
-    if (!r) {
-      if (records.size() - off < kRecordHeadBytes) throw Error(file, at, "chunk records end in the middle of a record");
-      throw Error(file, at, "record at chunk offset " + std::to_string(off) + " runs past the chunk's end");
-    }
-    if (!f(*r)) return;
-    off = r->end();
-  }
+  if (records.size() - off < kRecordHeadBytes) throw Error(file, at, "chunk records end in the middle of a record");
+  throw Error(file, at, "record at chunk offset " + std::to_string(off) + " runs past the chunk's end");
 }
 
 }  // namespace chassis::mcap

@@ -70,11 +70,23 @@ std::pair<std::uint16_t, std::vector<MessageIndexEntry>> parse_message_index(con
 // compression, damaged compressed data or a CRC mismatch.
 void decompress_chunk(const ChunkView& c, std::vector<std::uint8_t>& out, const std::string& file);
 
-// Calls f for each record in a chunk's decompressed records, in order, until
-// f returns false. Offsets are into `records`; errors name the chunk's offset
-// (`chunk_offset`). Throws Error when the records end in the middle of one.
-void for_each_chunk_record(std::span<const std::uint8_t> records, std::uint64_t chunk_offset,
-                           const std::string& file, const std::function<bool(const RecordView&)>& f);
+// Calls f(const RecordView&) for each record in a chunk's decompressed
+// records, in order, until f returns false. Offsets are into `records`;
+// errors name the chunk's offset (`chunk_offset`). Throws Error when the
+// records end in the middle of one. (A template: it runs once per message.)
+[[noreturn]] void throw_chunk_framing(std::span<const std::uint8_t> records, std::uint64_t off,
+                                      std::uint64_t chunk_offset, const std::string& file);
+template <class F>
+void for_each_chunk_record(std::span<const std::uint8_t> records, std::uint64_t chunk_offset, const std::string& file,
+                           F&& f) {
+  std::string why;
+  for (std::uint64_t off = 0; off < records.size();) {
+    const auto r = record_at(records, off, records.size(), chunk_offset, &why);
+    if (!r) throw_chunk_framing(records, off, chunk_offset, file);
+    if (!f(*r)) return;
+    off = r->end();
+  }
+}
 
 std::string_view opcode_name(std::uint8_t opcode);  // "Schema", ..., "unknown"
 bool known_opcode(std::uint8_t opcode);             // one the specification defines (0x01..0x0F)
