@@ -23,5 +23,6 @@ chassis_executable(fuzzy_tool SOURCES tool/fuzzy_tool.cpp LIBS chassis::fuzzy ch
 # cost model); the aggregation loops of evaluate() have data-dependent
 # bounds. The dynamic model lets it use SSE2 there: 7.8k instead of 9.1k
 # instructions per inference (callgrind), about 1.5x faster in fuzzy_bench.
-# Only the hot path is built so (evaluate.cpp holds nothing else).
-set_source_files_properties(src/evaluate.cpp PROPERTIES COMPILE_OPTIONS "-fvect-cost-model=dynamic")
+# Only the hot path is built so (evaluate.cpp holds nothing else), and only
+# by GCC: clang has no such option (the fuzz build, tests/fuzz, uses clang).
+set_source_files_properties(src/evaluate.cpp PROPERTIES COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU>:-fvect-cost-model=dynamic>")
