@@ -18,3 +18,13 @@ limits:
   # 14 rad/s at the wheel = 3.15 m/s straight ahead: above the paper's
   # fastest test (2 m/s, §3.4) with margin for rotation on top of it.
   max_wheel_speed_radps: 14.0
+  # The largest wheel acceleration any part of the chain may ask for (a
+  # WheelTargets feed-forward beyond it is refused): 50 rad/s^2 is 11 m/s^2
+  # at the rim, beyond what the rollers can pass to the ground (mu g = 7.8
+  # m/s^2 at mu 0.8), so no honest request comes near it. With the
+  # kinematics it bounds body accelerations at 11.3 m/s^2 and 6.0 rad/s^2.
+  max_wheel_accel_radps2: 50.0
+  # A measured wheel speed beyond this is a sensor fault (default: twice
+  # max_wheel_speed_radps): a wheel spinning free on ice may pass the command
+  # limit, not by a factor of two.
+  max_measured_wheel_speed_radps: 28.0

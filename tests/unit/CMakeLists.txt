@@ -38,6 +38,7 @@ chassis_test(planner_test SOURCES planner_test.cpp LIBS chassis_planner chassis:
 chassis_test(teleop_test SOURCES teleop_test.cpp LIBS chassis_teleop chassis::test_support)
 chassis_test(deploy_can_test SOURCES deploy_can_test.cpp LIBS chassis::config chassis::test_support)
 chassis_test(experiment_analysis_test SOURCES experiment_analysis_test.cpp LIBS chassis_experiment)
+chassis_test(input_rules_test SOURCES input_rules_test.cpp LIBS chassis::service chassis::test_support)
 
 # Deployment over several computers (tools/launcher, tools/status).
 chassis_test(deployment_test SOURCES deployment_test.cpp LIBS chassis_launcher chassis::test_support)

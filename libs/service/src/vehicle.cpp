@@ -42,7 +42,15 @@ VehicleConfig load_vehicle(const config::Node& root) {
   } catch (const std::invalid_argument& e) {
     root.fail(std::string("invalid geometry: ") + e.what());
   }
-  v.max_wheel_speed_radps = root.at("limits").get<double>("max_wheel_speed_radps", config::positive);
+  const auto limits = root.at("limits");
+  v.max_wheel_speed_radps = limits.get<double>("max_wheel_speed_radps", config::positive);
+  // From a crawler's 1 rad/s^2 to beyond any grip (1000 rad/s^2 is 225 m/s^2 at a 0.225 m rim).
+  v.max_wheel_accel_radps2 = limits.get<double>("max_wheel_accel_radps2", config::in_range(1.0, 1000.0));
+  v.max_measured_wheel_speed_radps = limits.get_or<double>("max_measured_wheel_speed_radps", 2 * v.max_wheel_speed_radps,
+                                                           config::in_range(0.1, 10000.0));
+  if (v.max_measured_wheel_speed_radps < v.max_wheel_speed_radps) {
+    limits.at("max_measured_wheel_speed_radps").fail("must be at least max_wheel_speed_radps");
+  }
   root.check_all_used();  // a vehicle file is a document of its own
   return v;
 }

@@ -6,10 +6,12 @@
 // requests, or the endpoints silently do not match.
 #pragma once
 
+#include <functional>
 #include <string_view>
 
 #include "chassis/dds/dds.hpp"
 #include "chassis/msg/types.hpp"
+#include "chassis/service/validate.hpp"
 
 namespace chassis::topics {
 
@@ -59,6 +61,27 @@ template <class T>
 dds::Reader<T> reader(const dds::Participant& p, const Topic<T>& t, typename dds::Reader<T>::Callback cb = {},
                       dds::ReaderEvents events = {}) {
   return dds::Reader<T>(p, t.name, t.qos, std::move(cb), std::move(events));
+}
+
+// A reader that runs the type's rule (validate.hpp) on every sample at the
+// door: valid samples go to `on_sample`, each refused one to `on_refused`
+// (diagnose it) and nowhere else — it counts as no sample. Both run on the
+// DDS listener thread.
+template <class T>
+dds::Reader<T> checked_reader(const dds::Participant& p, const Topic<T>& t, const service::InputLimits& limits,
+                              typename dds::Reader<T>::Callback on_sample,
+                              std::function<void(const service::Refusal&)> on_refused, dds::ReaderEvents events = {}) {
+  return dds::Reader<T>(
+      p, t.name, t.qos,
+      [limits, on_sample = std::move(on_sample), on_refused = std::move(on_refused)](const T& m,
+                                                                                    const dds::SampleInfo& info) {
+        if (auto why = service::check(m, limits)) {
+          if (on_refused) on_refused(*why);
+          return;
+        }
+        on_sample(m, info);
+      },
+      std::move(events));
 }
 
 }  // namespace chassis::topics

@@ -15,6 +15,8 @@ struct VehicleConfig {
   kinematics::ChassisGeometry geometry;
   kinematics::ChassisInertia inertia;
   double max_wheel_speed_radps = 0;  // the drives' limit, at the wheel
+  double max_wheel_accel_radps2 = 0;  // the largest wheel acceleration anything may ask for
+  double max_measured_wheel_speed_radps = 0;  // a measured wheel speed beyond this is a sensor fault
 };
 
 // Reads a vehicle file's root mapping. Either the symmetric layout of the
