@@ -62,6 +62,9 @@ add_dependencies(experiments_test chassis-experiment)
 chassis_test(stack_safety_test SOURCES stack_safety_test.cpp LIBS chassis::service chassis::core chassis::test_support
              LABELS integration RUN_SERIAL)
 add_dependencies(stack_safety_test sim distributor fuzzy_pid planner teleop)
+# Who may release an e-stop, over real participants of both vendors.
+chassis_test(estop_authority_test SOURCES estop_authority_test.cpp LIBS chassis::service chassis::test_support
+             LABELS integration)
 
 # Deployment: every shipped file checks on every host; health reports,
 # chassis-status and clock offsets on one machine (tests/netns: several).

@@ -315,6 +315,7 @@ class CycloneReader final : public ReaderBackend {
     SampleInfo out;
     out.source_stamp_ns = si.source_timestamp;
     out.receive_stamp_ns = clock::wall_ns();
+    out.writer_key = si.publication_handle;  // the writer's instance handle in this participant
     return out;
   }
 

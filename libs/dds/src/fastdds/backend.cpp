@@ -308,6 +308,15 @@ class FastReader final : public ReaderBackend, public fdds::DataReaderListener {
     SampleInfo out;
     out.source_stamp_ns = si.source_timestamp.to_ns();
     out.receive_stamp_ns = clock::wall_ns();
+    // FNV-1a over the writer's GUID (prefix and entity id).
+    const auto& g = si.sample_identity.writer_guid();
+    std::uint64_t h = 1469598103934665603ULL;
+    auto mix = [&](const auto& bytes) {
+      for (auto b : bytes) h = (h ^ static_cast<std::uint8_t>(b)) * 1099511628211ULL;
+    };
+    mix(g.guidPrefix.value);
+    mix(g.entityId.value);
+    out.writer_key = h;
     return out;
   }
 

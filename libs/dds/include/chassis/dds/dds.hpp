@@ -68,6 +68,12 @@ std::string shipped_vendor_config(Vendor v);
 struct SampleInfo {
   std::int64_t source_stamp_ns = 0;  // DDS source timestamp (writer's wall clock)
   std::int64_t receive_stamp_ns = 0; // wall clock when this process took it
+  // Which DDS writer sent it: opaque, the same for every sample of one writer
+  // and different between writers as this reader sees them (a restarted
+  // process is a new writer); 0 unknown. Unlike header.source, which the
+  // writer fills in, the vendor sets it (libs/service's EStopMonitor tells a
+  // release by the writer that engaged from one written under its name).
+  std::uint64_t writer_key = 0;
 };
 
 struct MatchedStatus {
