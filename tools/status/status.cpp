@@ -50,6 +50,13 @@ std::string service_of(const std::string& source) {
 }
 
 // The launcher's and the process's own word on one service, combined.
+// What a service up and reporting holds the vehicle for ("restarted,
+// waiting for reset"): the operator's next step, so it goes in the state.
+void add_holding(ServiceRow& row, const Heard<msg::ServiceStatus>* own, bool fresh) {
+  if (row.verdict != Verdict::Up || own == nullptr || !fresh || own->msg.holding.empty()) return;
+  row.state += "; holds the vehicle: " + own->msg.holding.str();
+}
+
 ServiceRow judge(const std::string& name, const std::string& host, const Observed& heard,
                  const msg::ChildStatus* child, const launcher::ServiceSpec* spec, const Settings& settings,
                  std::int64_t now_ns, std::int64_t now_wall_ns) {
@@ -111,6 +118,7 @@ ServiceRow judge(const std::string& name, const std::string& host, const Observe
         break;
     }
     if (row.verdict != Verdict::Up && row.verdict != Verdict::Starting) row.up_s = -1;
+    add_holding(row, own, own_fresh);
     return row;
   }
 
@@ -133,6 +141,7 @@ ServiceRow judge(const std::string& name, const std::string& host, const Observe
     row.verdict = Verdict::Down;
     row.state = "stopping";
   }
+  add_holding(row, own, own_fresh);
   return row;
 }
 

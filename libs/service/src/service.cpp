@@ -9,6 +9,8 @@
 #include <cstddef>
 #include <cstdio>
 #include <cstring>
+#include <cstdlib>
+#include <utility>
 #include <thread>
 
 #include "chassis/core/clock.hpp"
@@ -134,6 +136,13 @@ class Service::StatusReporter {
   StatusReporter(const StatusReporter&) = delete;
   StatusReporter& operator=(const StatusReporter&) = delete;
 
+  void set_holding(std::string_view why) {
+    std::lock_guard lock(holding_mutex_);
+    if (holding_ == why) return;
+    holding_ = std::string(why);
+    holding_changed_ = true;
+  }
+
  private:
   void run() {
     auto next = std::chrono::steady_clock::now();
@@ -143,7 +152,13 @@ class Service::StatusReporter {
       const bool exiting = exiting_.load();
       const auto now = std::chrono::steady_clock::now();
       const auto state = state_.load();
-      if (state != published || now >= next || exiting) {
+      bool holding_changed = false;
+      {
+        std::lock_guard lock(holding_mutex_);
+        holding_changed = std::exchange(holding_changed_, false);
+        sample_.holding = holding_;
+      }
+      if (state != published || holding_changed || now >= next || exiting) {
         sample_.state = state;
         writer_.write(sample_);
         published = state;
@@ -157,6 +172,9 @@ class Service::StatusReporter {
   const std::atomic<msg::ServiceState>& state_;
   dds::Writer<msg::ServiceStatus> writer_;
   msg::ServiceStatus sample_{};
+  std::mutex holding_mutex_;
+  std::string holding_;
+  bool holding_changed_ = false;
   std::atomic<bool> exiting_{false};
   std::thread thread_;
 };
@@ -198,6 +216,7 @@ Service::Service(int argc, char** argv, std::string_view default_name, std::stri
   signals_ = std::make_unique<SignalWaiter>(*this);
   service_ = a.name;
   name_ = service_ + "@" + host_name();
+  if (const char* r = std::getenv("CHASSIS_RESTARTS"); r != nullptr) restarts_ = std::atoi(r);
   log::set_component(service_);
   config_path_ = a.config;
   config_ = load_config(a);
@@ -207,6 +226,10 @@ Service::Service(int argc, char** argv, std::string_view default_name, std::stri
   status_ = std::make_unique<StatusReporter>(*this, *participant_, state_);
   log::info("DDS %s, domain %u%s%s", std::string(dds::to_string(options.vendor)).c_str(), options.domain_id,
             options.partition.empty() ? "" : ", partition ", options.partition.c_str());
+}
+
+void Service::set_holding(std::string_view why) {
+  if (status_) status_->set_holding(why);
 }
 
 Service::~Service() {

@@ -79,6 +79,13 @@ class Service {
   // publishes ServiceStatus READY.
   void ready();
 
+  // Why this process holds the vehicle stopped ("restarted, waiting for
+  // reset"), "" when it does not: published in ServiceStatus.holding at once
+  // and with every report; chassis-status shows it. Thread-safe.
+  void set_holding(std::string_view why);
+  // How many times a launcher has restarted this service (CHASSIS_RESTARTS), 0 if none.
+  [[nodiscard]] int restarts() const { return restarts_; }
+
   [[nodiscard]] bool stop_requested() const { return stop_.load(); }
   void request_stop();
   // Sleeps up to `timeout`; true as soon as a stop was requested.
@@ -99,6 +106,7 @@ class Service {
   std::map<std::string, Repeat, std::less<>> repeats_;
   std::chrono::milliseconds repeat_interval_{1000};
 
+  int restarts_ = 0;
   std::atomic<bool> stop_{false};
   std::atomic<msg::ServiceState> state_{msg::ServiceState::Starting};
   std::mutex stop_mutex_;
