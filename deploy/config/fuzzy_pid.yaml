@@ -37,4 +37,14 @@ command:
   mode: speed           # speed: drives take speed_radps; throttle: throttle_pct
   throttle_full_scale_radps: 14.0   # wheel speed at 100 % throttle
 
+# Stops only an operator's reset releases (README, "When an input goes silent").
+latch_at_start: true        # a started or restarted controller holds zero until a reset
+latch_on_targets_lost: true # targets lost while enabled
+latch_on_state_lost: true   # wheel state lost while enabled (the vehicle interface gone)
+
+follow:                     # anti-windup and bumpless transfer (docs/fuzzy_pid.md §7)
+  gap_radps: 2.0            # |command - measured| beyond this: the wheel does not follow (0.45 m/s at the rim)
+  gap_ms: 250               # ... this long: track the wheels instead of driving the targets
+  transfer_accel_radps2: 4.0  # back to the targets from the measured speeds at this rate (0.9 m/s^2)
+
 controller_state_every: 1  # publish ControllerState on every n-th control update

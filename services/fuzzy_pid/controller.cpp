@@ -20,6 +20,7 @@ std::array<control::FuzzyPid, 3> make_body(const ControllerConfig& c) {
 
 Controller::Controller(const ControllerConfig& config, const kinematics::Kinematics& kinematics)
     : config_(config), kinematics_(kinematics), wheel_(make_wheels(config)), body_(make_body(config)) {
+  if (!(config_.transfer_accel_radps2 > 0)) config_.transfer_accel_radps2 = config_.stale_decel_radps2;
   if (config_.tuning) {
     for (auto& w : wheel_) w.set_mode(*config_.tuning);
     for (auto& b : body_) b.set_mode(*config_.tuning);
@@ -44,6 +45,16 @@ void Controller::hold_zero(Outputs& out, bool quick_stop, bool enable) noexcept 
   reference_ = {};
   last_command_ = {};
   have_filtered_ = false;
+  // Whatever comes next starts from what the wheels do, over one period
+  // (not over the whole hold).
+  resume_ = true;
+  last_update_ns_ = 0;
+  transferring_ = false;
+  tracking_ = false;
+  transfer_ref_ = {};
+  transfer_offset_ = {};
+  gap_since_ns_ = {};
+  integral_before_gap_ = {};
   fill_commands({}, enable, out);
   out.commands.quick_stop = quick_stop;
 }
@@ -100,6 +111,7 @@ void Controller::cycle(const Inputs& in, std::int64_t now_ns, Outputs& out) noex
 
   const auto& ws = in.state.msg;
   const bool new_state = ws.header.seq != last_state_seq_ || ws.header.stamp_ns != last_state_stamp_;
+  if (tracking_) out.conditions |= kNotFollowing;  // until this update says otherwise
   if (!new_state && last_update_ns_ != 0) {
     fill_commands(last_command_, true, out);  // hold until the encoders say more
     return;
@@ -173,7 +185,10 @@ void Controller::cycle(const Inputs& in, std::int64_t now_ns, Outputs& out) noex
     kinematics::BodyTwist correction;
     double* c[3] = {&correction.vx_mps, &correction.vy_mps, &correction.wz_radps};
     for (std::size_t j = 0; j < 3; ++j) {
-      *c[j] = body_[j].step(ref[j], meas[j], dt);
+      // The body loop's integrators wait, too, while the wheels do not follow.
+      control::Actuator hold;
+      hold.hold_up = hold.hold_down = tracking_;
+      *c[j] = body_[j].step(ref[j], meas[j], dt, hold);
       out.state.body[j] = control::to_msg(body_[j].state());
     }
     const auto dw = kinematics_.wheel_speeds(correction);
@@ -183,6 +198,81 @@ void Controller::cycle(const Inputs& in, std::int64_t now_ns, Outputs& out) noex
     }
   }
 
+  // Do the wheels follow what they were commanded? A drive that reports a
+  // fault, a quick stop or stale data does not; nor does a wheel further
+  // from its command than a healthy drive's lag explains.
+  constexpr std::uint32_t kNotDriving = msg::WHEEL_STATUS_FAULT | msg::WHEEL_STATUS_QUICK_STOP | msg::WHEEL_STATUS_STALE;
+  // Integration holds beyond this fraction of the gap (tracking starts at the whole gap).
+  constexpr double kHold = 0.5;
+  std::array<double, 4> gap{};  // command - measured, of the command in force
+  std::array<bool, 4> not_driving{};
+  bool any_lost = false, all_close = true;
+  for (std::size_t i = 0; i < 4; ++i) {
+    gap[i] = resume_ ? 0.0 : last_command_[i] - ws.speed_radps[i];
+    not_driving[i] = (ws.status[i] & kNotDriving) != 0;
+    const bool follows = !not_driving[i] && std::abs(gap[i]) <= config_.follow_gap_radps;
+    if (follows) {
+      gap_since_ns_[i] = 0;
+    } else if (gap_since_ns_[i] == 0) {
+      gap_since_ns_[i] = now_ns;
+    }
+    // What the integrator held before the wheel stopped following (what it
+    // gathered since then is windup, given back when tracking starts).
+    if (std::abs(gap[i]) <= kHold * config_.follow_gap_radps && !not_driving[i]) {
+      integral_before_gap_[i] = wheel_[i].pid().integral();
+    }
+    if (gap_since_ns_[i] != 0 && static_cast<double>(now_ns - gap_since_ns_[i]) * 1e-9 >= config_.follow_gap_s) {
+      any_lost = true;
+    }
+    all_close = all_close && !not_driving[i] && std::abs(gap[i]) <= kHold * config_.follow_gap_radps;
+  }
+  if (any_lost && !tracking_) {
+    tracking_ = true;
+    for (std::size_t i = 0; i < 4; ++i) wheel_[i].reset(integral_before_gap_[i]);
+  } else if (tracking_ && all_close) {
+    tracking_ = false;
+    transferring_ = true;  // back to the targets from where the wheels are
+  }
+
+  // The reference the wheels are driven to: the targets', except after a
+  // hold or tracking, when it starts at the measured speeds: the difference
+  // (the bump a transfer would be) then decays at most at the transfer rate
+  // and slower as it nears zero (a first-order tail, kTransferTau: a ramp
+  // that stops short at its end leaves the lagging wheels a kick that
+  // overshoots), while the targets' own motion passes through unchanged.
+  constexpr double kTransferTau = 0.3;  // s
+  const double transfer_step = config_.transfer_accel_radps2 * dt;
+  if (resume_) {
+    for (std::size_t i = 0; i < 4; ++i) transfer_offset_[i] = ws.speed_radps[i] - compared[i];
+    resume_ = false;
+    transferring_ = true;
+  }
+  bool transfer = false;
+  if (tracking_) {
+    for (std::size_t i = 0; i < 4; ++i) transfer_offset_[i] = filtered_[i] - compared[i];
+    transfer = true;
+  } else if (transferring_) {
+    bool reached = true;
+    for (std::size_t i = 0; i < 4; ++i) {
+      double& o = transfer_offset_[i];
+      if (std::abs(o) <= transfer_step) {
+        o = 0;  // within one cycle's step: arrived
+      } else {
+        o -= std::copysign(std::min(transfer_step, std::abs(o) * std::min(1.0, dt / kTransferTau)), o);
+        reached = false;
+      }
+    }
+    transfer = !reached;
+    transferring_ = !reached;
+  }
+  if (!transfer) transfer_offset_ = {};
+  for (std::size_t i = 0; i < 4; ++i) {
+    reference[i] += transfer_offset_[i];
+    compared[i] += transfer_offset_[i];
+    transfer_ref_[i] = compared[i];
+  }
+  out.conditions = tracking_ ? out.conditions | kNotFollowing : out.conditions & ~kNotFollowing;
+
   for (std::size_t i = 0; i < 4; ++i) {
     filtered_reference_[i] =
         have_filtered_ ? filtered_reference_[i] + alpha * (compared[i] - filtered_reference_[i]) : compared[i];
@@ -191,11 +281,27 @@ void Controller::cycle(const Inputs& in, std::int64_t now_ns, Outputs& out) noex
 
   std::array<double, 4> cmd{};
   for (std::size_t i = 0; i < 4; ++i) {
-    const double u = wheel_[i].step(filtered_reference_[i], filtered_[i], dt);
-    const double lead = targets_fresh ? config_.accel_feedforward_s * in.targets.msg.accel_radps2[i] : 0.0;
-    double c = (config_.feedforward ? reference[i] + lead : 0.0) + u;
+    // The acceleration lead belongs to the targets' motion, not to a transfer.
+    const double lead =
+        targets_fresh && !transfer ? config_.accel_feedforward_s * in.targets.msg.accel_radps2[i] : 0.0;
+    const double ff = config_.feedforward ? reference[i] + lead : 0.0;
+    // Anti-windup: the correction may move only within what leaves the
+    // command inside the wheel limit, and does not integrate towards a
+    // command the wheel is not following (docs/fuzzy_pid.md §7).
+    control::Actuator a;
+    a.lo = -config_.max_wheel_speed_radps - ff;
+    a.hi = config_.max_wheel_speed_radps - ff;
+    // While the transfer ramps the reference it is the ramp, not the
+    // targets, the wheels lag behind: integrating that lag would be windup
+    // of its own. The PIDs integrate again once the reference is the targets'.
+    a.hold_up = transfer || not_driving[i] || gap[i] > kHold * config_.follow_gap_radps;
+    a.hold_down = transfer || not_driving[i] || gap[i] < -kHold * config_.follow_gap_radps;
+    const double u = wheel_[i].step(filtered_reference_[i], filtered_[i], dt, a);
+    double c = ff + u;
     if (std::abs(c) > config_.max_wheel_speed_radps) {
       c = std::copysign(config_.max_wheel_speed_radps, c);
+      out.conditions |= kSaturated;
+    } else if (wheel_[i].state().saturated && (u >= a.hi || u <= a.lo)) {
       out.conditions |= kSaturated;
     }
     cmd[i] = c;

@@ -45,6 +45,20 @@ struct ControllerConfig {
   // accelerates it follows its wheels late by the contact's time constant;
   // leading the wheels by it puts the body, not the wheels, on time.
   double contact_lead_s = 0;
+  // Anti-windup when the plant does not follow (docs/fuzzy_pid.md §7): a
+  // wheel whose measured speed is further than half this from its command,
+  // or whose drive reports a fault, a quick stop or stale data, holds its
+  // integrator in the direction it cannot follow; one further than this for
+  // follow_gap_s puts the controller in tracking: the integrators go back to
+  // what they held before, and the reference follows the measured wheels
+  // (nothing winds up, nothing is left to surge) until they respond again.
+  double follow_gap_radps = 2.0;
+  double follow_gap_s = 0.25;
+  // Bumpless transfer: after a hold (start, e-stop, stale wheel state,
+  // disabled targets) and after tracking, the reference starts at the
+  // measured wheel speeds and returns to the targets at this rate; 0: at
+  // stale_decel_radps2.
+  double transfer_accel_radps2 = 0;
   double period_s = 0.01;            // the loop's period: dt of a first cycle
   double max_wheel_speed_radps = 0;  // commands are clamped here
   std::int64_t targets_timeout_ns = 0;  // WheelTargets older than this: ramp the wheels to zero
@@ -74,6 +88,7 @@ enum Condition : std::uint32_t {
   kEStop = 1u << 2,         // zero command and quick stop, until released
   kDisabled = 1u << 3,      // the targets say enable = false
   kSaturated = 1u << 4,     // a wheel command was cut to the speed limit
+  kNotFollowing = 1u << 5,  // the wheels do not follow their commands: tracking them
 };
 
 struct Outputs {
@@ -93,7 +108,14 @@ class Controller {
   // faster than the encoders does not differentiate repeated samples.
   void cycle(const Inputs& in, std::int64_t now_ns, Outputs& out) noexcept;
 
+  // The targets' reference in force (ramped when stale); what the wheels are
+  // driven to may differ from it while the transfer brings them there.
   [[nodiscard]] const std::array<double, 4>& reference() const noexcept { return reference_; }
+  // The reference the wheels are driven to this cycle (reference() through
+  // the bumpless transfer and the tracking of wheels that do not follow).
+  [[nodiscard]] const std::array<double, 4>& driven_reference() const noexcept { return transfer_ref_; }
+  [[nodiscard]] bool tracking() const noexcept { return tracking_; }
+  [[nodiscard]] bool transferring() const noexcept { return transferring_; }
 
  private:
   void hold_zero(Outputs& out, bool quick_stop, bool enable) noexcept;
@@ -114,6 +136,14 @@ class Controller {
   std::uint64_t last_state_seq_ = 0;
   std::int64_t last_state_stamp_ = 0;
   bool last_enable_ = false;
+  // Bumpless transfer and tracking (see ControllerConfig).
+  bool resume_ = true;         // the next update starts from the measured wheels
+  bool transferring_ = false;  // the driven reference is on its way to the targets'
+  bool tracking_ = false;      // the wheels do not follow: the reference follows them
+  std::array<double, 4> transfer_ref_{};     // the driven reference (what compared ends as)
+  std::array<double, 4> transfer_offset_{};  // driven - targets' reference, decaying to zero
+  std::array<std::int64_t, 4> gap_since_ns_{};  // since when each wheel has not followed, 0: it does
+  std::array<double, 4> integral_before_gap_{};  // each wheel PID's integral while it last followed
 };
 
 }  // namespace chassis::fuzzy_pid

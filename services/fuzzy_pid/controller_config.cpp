@@ -38,6 +38,19 @@ ControllerConfig read_controller_config(const config::Node& cfg,
       static_cast<std::int64_t>(timeouts.get<double>("wheel_targets_ms", config::positive) * 1e6);
   cc.state_timeout_ns = static_cast<std::int64_t>(timeouts.get<double>("wheel_state_ms", config::positive) * 1e6);
   cc.stale_decel_radps2 = cfg.get<double>("stale_decel_radps2", config::positive);
+  // Anti-windup and bumpless transfer (docs/fuzzy_pid.md §7).
+  if (auto f = cfg.child("follow")) {
+    // A gap below a healthy drive's lag would hold the integrators on every
+    // ramp; one beyond the wheel limit would never see a drive that does
+    // not follow. The transfer rate spans a gentle 0.02 m/s^2 to beyond any
+    // grip (50 rad/s^2 is 11 m/s^2 at the rim).
+    cc.follow_gap_radps = f->get_or<double>("gap_radps", cc.follow_gap_radps, config::in_range(0.2, 14.0));
+    cc.follow_gap_s = f->get_or<double>("gap_ms", cc.follow_gap_s * 1e3, config::in_range(20.0, 2000.0)) * 1e-3;
+    cc.transfer_accel_radps2 =
+        f->get_or<double>("transfer_accel_radps2", cc.stale_decel_radps2, config::in_range(0.1, 50.0));
+  } else {
+    cc.transfer_accel_radps2 = cc.stale_decel_radps2;
+  }
   const auto command = cfg.at("command");
   cc.command_mode = command.get_enum<msg::CommandMode>(
       "mode", {{"speed", msg::CommandMode::Speed}, {"throttle", msg::CommandMode::Throttle}});

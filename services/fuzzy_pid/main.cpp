@@ -20,6 +20,7 @@
 #include "chassis/rt/periodic_loop.hpp"
 #include "chassis/rt/spsc_ring.hpp"
 #include "chassis/rt/triple_buffer.hpp"
+#include "chassis/service/authority.hpp"
 #include "chassis/service/estop.hpp"
 #include "chassis/service/service.hpp"
 #include "chassis/service/topics.hpp"
@@ -82,26 +83,54 @@ void describe(cs::service::Service& s, std::uint32_t before, std::uint32_t now) 
   if (changed(Condition::kSaturated) && on(Condition::kSaturated)) {
     s.diagnose(L::Warn, "motor_commands.saturated", 0, "a wheel command reached the speed limit");
   }
+  if (changed(Condition::kNotFollowing)) {
+    if (on(Condition::kNotFollowing)) {
+      s.diagnose(L::Warn, "wheels.not_following", 0,
+                 "the wheels do not follow their commands (a drive disabled, faulted or commanded by someone "
+                 "else?): integration held, the command follows the wheels until they respond");
+    } else {
+      s.diagnose(L::Info, "wheels.not_following", 0, "the wheels follow again: back to the targets, bumpless");
+    }
+  }
 }
 
-// The latch's conditions (link_latch.hpp) as diagnostics and as this
-// process's e-stop, engaged once the ramp has stopped the wheels: engaged at
-// once it would turn the controlled stop into every drive's quick stop.
+// The latch's conditions (link_latch.hpp) as diagnostics, as this process's
+// status (what it holds) and as its e-stop, engaged once the ramp has
+// stopped the wheels: engaged at once it would turn the controlled stop into
+// every drive's quick stop.
 void describe_latch(cs::service::Service& s, cs::service::EStopSwitch& estop, std::uint32_t before, std::uint32_t now) {
   using L = cs::msg::DiagnosticLevel;
-  using cs::fuzzy_pid::kLatchedAtRest;
-  using cs::fuzzy_pid::kTargetsLost;
-  if (((before ^ now) & kTargetsLost) != 0) {
-    if ((now & kTargetsLost) != 0) {
+  using namespace cs::fuzzy_pid;
+  const std::uint32_t latch_bits = kTargetsLost | kStartLatched | kStateLost;
+  const std::string started = s.restarts() > 0 ? "restarted" : "started";
+  std::string holding;
+  if ((now & kStartLatched) != 0) holding = started + ", waiting for reset";
+  if ((now & kTargetsLost) != 0) holding = "wheel targets lost, waiting for reset";
+  if ((now & kStateLost) != 0) holding = "wheel state lost, waiting for reset";
+  s.set_holding(holding);
+  if (((before ^ now) & latch_bits) != 0) {
+    if ((now & kStartLatched) != 0) {
+      s.diagnose(L::Warn, "latch.start", 0, "%s: zero command until an operator reset, whatever targets wait",
+                 started.c_str());
+    } else if ((now & kTargetsLost) != 0) {
       s.diagnose(L::Error, "wheel_targets.lost", 0,
                  "wheel targets lost while the drives were enabled: stopping, latched until an operator reset");
-    } else {
-      s.diagnose(L::Info, "wheel_targets.lost", 0, "operator reset: the latched stop is released");
+    } else if ((now & kStateLost) != 0) {
+      s.diagnose(L::Error, "wheel_state.lost", 0,
+                 "wheel state lost while the drives were enabled (vehicle interface gone?): stopped, latched until "
+                 "an operator reset");
+    } else if ((before & latch_bits) != 0) {
+      s.diagnose(L::Info, "latch.released", 0, "operator reset: the latched stop is released");
     }
   }
   if (((before ^ now) & kLatchedAtRest) != 0) {
     if ((now & kLatchedAtRest) != 0) {
-      estop.engage("wheel targets lost while enabled (planner, distributor or the link to them); press reset");
+      const char* why = (now & kStartLatched) != 0 ? "fuzzy_pid %s: waiting for an operator reset"
+                        : (now & kStateLost) != 0 ? "wheel state lost while enabled (vehicle interface or the link to it); press reset"
+                                                  : "wheel targets lost while enabled (planner, distributor or the link to them); press reset";
+      char reason[128];
+      std::snprintf(reason, sizeof reason, why, started.c_str());
+      estop.engage(reason);
     } else if (estop.engaged()) {
       estop.release();
     }
@@ -146,8 +175,15 @@ int main(int argc, char** argv) {
     const int state_every = cfg.get_or<int>("controller_state_every", 1, cs::config::in_range(1, 1000));
     cs::fuzzy_pid::TargetsLostLatch::Config latch_config;
     latch_config.enabled = cfg.get_or<bool>("latch_on_targets_lost", true);
+    latch_config.at_start = cfg.get_or<bool>("latch_at_start", true);
+    latch_config.on_state_lost = cfg.get_or<bool>("latch_on_state_lost", true);
     latch_config.targets_timeout_ns = cc.targets_timeout_ns;
+    latch_config.state_timeout_ns = cc.state_timeout_ns;
     s.finish_config();
+    // Every input is checked at the door (libs/service validate.hpp), with
+    // the vehicle's ranges; who may reset is the deployment's (authority.hpp).
+    const auto limits = cs::service::InputLimits::from_vehicle(vehicle);
+    cs::service::ResetButton reset_button(cs::service::Operators::from_environment());
 
     cc.period_s = 1.0 / lc.rate_hz;
     cs::fuzzy_pid::Controller controller(cc, cs::kinematics::Kinematics(vehicle.geometry));
@@ -165,18 +201,31 @@ int main(int argc, char** argv) {
     cs::service::EStopMonitor estop(p);
     cs::service::EStopSwitch latch_estop(p);
     cs::fuzzy_pid::TargetsLostLatch latch(latch_config);
+    auto refused = [&](const cs::service::Refusal& why) {
+      s.diagnose(cs::msg::DiagnosticLevel::Error, why.key, 0, "%s", why.message.c_str());
+    };
     auto operator_reader =
-        cs::topics::reader(p, cs::topics::operator_input, [&](const cs::msg::OperatorInput& o, const cs::dds::SampleInfo&) {
-          latch.on_operator_input(o.header.source.str(), o.reset);
+        cs::topics::reader(p, cs::topics::operator_input, [&](const cs::msg::OperatorInput& o, const cs::dds::SampleInfo& info) {
+          std::string why;
+          switch (reset_button.on_input(o, info, &why)) {
+            case cs::service::ResetButton::Edge::Reset:
+              latch.request_reset();
+              break;
+            case cs::service::ResetButton::Edge::Refused:
+              s.diagnose(cs::msg::DiagnosticLevel::Warn, "reset.refused", 0, "reset refused: %s", why.c_str());
+              break;
+            case cs::service::ResetButton::Edge::None:
+              break;
+          }
         });
-    auto targets_reader =
-        cs::topics::reader(p, cs::topics::wheel_targets, [&](const cs::msg::WheelTargets& t, const cs::dds::SampleInfo&) {
-          targets.write({t, cs::clock::monotonic_ns()});
-        });
-    auto state_reader =
-        cs::topics::reader(p, cs::topics::wheel_state, [&](const cs::msg::WheelState& w, const cs::dds::SampleInfo&) {
-          state.write({w, cs::clock::monotonic_ns()});
-        });
+    auto targets_reader = cs::topics::checked_reader(
+        p, cs::topics::wheel_targets, limits,
+        [&](const cs::msg::WheelTargets& t, const cs::dds::SampleInfo&) { targets.write({t, cs::clock::monotonic_ns()}); },
+        refused);
+    auto state_reader = cs::topics::checked_reader(
+        p, cs::topics::wheel_state, limits,
+        [&](const cs::msg::WheelState& w, const cs::dds::SampleInfo&) { state.write({w, cs::clock::monotonic_ns()}); },
+        refused);
     auto commands_writer = cs::topics::writer(p, cs::topics::motor_commands);
     auto state_writer = cs::topics::writer(p, cs::topics::controller_state);
     auto stats_writer = cs::topics::writer(p, cs::topics::loop_stats);
@@ -244,6 +293,10 @@ int main(int argc, char** argv) {
         case cs::fuzzy_pid::TargetsLostLatch::Outcome::RefusedMoving:
           s.diagnose(cs::msg::DiagnosticLevel::Warn, "wheel_targets.reset_refused", 0,
                      "reset refused: the wheels are still ramping to zero");
+          break;
+        case cs::fuzzy_pid::TargetsLostLatch::Outcome::RefusedState:
+          s.diagnose(cs::msg::DiagnosticLevel::Warn, "wheel_targets.reset_refused", 0,
+                     "reset refused: no fresh WheelState (is the vehicle interface up?)");
           break;
         default:
           break;

@@ -26,7 +26,8 @@ target_compile_definitions(fuzzy_pid_test PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_
 chassis_test(fuzzy_pid_controller_test SOURCES fuzzy_pid_controller_test.cpp LIBS chassis_fuzzy_pid chassis::config chassis::test_support
              chassis::counting_allocator)
 chassis_test(fuzzy_pid_latch_test SOURCES fuzzy_pid_latch_test.cpp LIBS chassis_fuzzy_pid chassis::config chassis::test_support
-             chassis::counting_allocator)
+             chassis::counting_allocator chassis::service)
+chassis_test(fuzzy_pid_windup_test SOURCES fuzzy_pid_windup_test.cpp LIBS chassis_fuzzy_pid chassis::config chassis::test_support)
 chassis_test(dds_vendor_config_test SOURCES dds_vendor_config_test.cpp LIBS chassis::dds)
 target_compile_definitions(dds_vendor_config_test PRIVATE CHASSIS_TEST_DEPLOY_DIR="${CHASSIS_DEPLOY_DIR}")
 chassis_test(dds_fastdds_profiles_test SOURCES dds_fastdds_profiles_test.cpp LIBS chassis::dds)

@@ -101,12 +101,12 @@ Gains FuzzyPid::tuned_gains(double abs_error, double abs_error_rate) noexcept {
           std::clamp(b.kd + f.kud * delta[f.output_kd], config_.kd_range.min, config_.kd_range.max)};
 }
 
-double FuzzyPid::step(double setpoint, double measurement, double dt_s) noexcept {
+double FuzzyPid::step(double setpoint, double measurement, double dt_s, const Actuator& actuator) noexcept {
   const bool ok = pid_.observe(setpoint, measurement, dt_s);
   const PidState& s = pid_.state();
   const bool tune = ok && config_.mode == TuningMode::Fuzzy;
   const Gains g = tune ? tuned_gains(std::abs(s.error), std::abs(s.error_rate)) : config_.base;
-  const double u = pid_.actuate(g);
+  const double u = pid_.actuate(g, actuator);
   state_.held = !ok;
   if (ok) {
     state_.setpoint = s.setpoint;
@@ -117,6 +117,7 @@ double FuzzyPid::step(double setpoint, double measurement, double dt_s) noexcept
     state_.ki = g.ki;
     state_.kd = g.kd;
     state_.saturated = s.saturated;
+    state_.integral_held = s.integral_held;
     state_.fuzzy = tune;
   }
   state_.output = u;

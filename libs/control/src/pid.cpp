@@ -74,7 +74,7 @@ bool Pid::observe(double setpoint, double measurement, double dt_s) noexcept {
   return true;
 }
 
-double Pid::actuate(const Gains& g) noexcept {
+double Pid::actuate(const Gains& g, const Actuator& a) noexcept {
   const bool gains_ok = std::isfinite(g.kp) && std::isfinite(g.ki) && std::isfinite(g.kd);
   if (!observed_ok_ || !gains_ok) {
     state_.held = true;
@@ -82,7 +82,12 @@ double Pid::actuate(const Gains& g) noexcept {
     return last_output_;
   }
   observed_ok_ = false;  // one actuate per observe
-  const double lo = config_.output_min, hi = config_.output_max;
+  // The output's limits this step: its own, narrowed to the actuator's
+  // window (an empty intersection pins it to the nearer edge).
+  const double lo = std::clamp(std::max(config_.output_min, std::isnan(a.lo) ? config_.output_min : a.lo),
+                               config_.output_min, config_.output_max);
+  const double hi = std::clamp(std::min(config_.output_max, std::isnan(a.hi) ? config_.output_max : a.hi), lo,
+                               config_.output_max);
   const double e = state_.error;
   const double p = g.kp * e;
   const double d = -g.kd * state_.measurement_rate;
@@ -91,14 +96,17 @@ double Pid::actuate(const Gains& g) noexcept {
   const auto limit = [&](double raw) {
     return std::clamp(std::clamp(raw, lo, hi), last_output_ - step_max, last_output_ + step_max);
   };
-  const double increment = g.ki * e * dt_;
-  double integral = std::clamp(integral_ + increment, lo, hi);
+  double increment = g.ki * e * dt_;
+  // A plant that does not follow in this direction: integrating only winds up.
+  const bool held = (increment > 0.0 && a.hold_up) || (increment < 0.0 && a.hold_down);
+  if (held) increment = 0.0;
+  double integral = std::clamp(integral_ + increment, config_.output_min, config_.output_max);
   double raw = p + integral + d;
   double u = limit(raw);
   // Conditional integration: keep the increment only if it does not drive a
   // limited output further into its limit.
   if ((u < raw && increment > 0.0) || (u > raw && increment < 0.0)) {
-    integral = std::clamp(integral_, lo, hi);
+    integral = std::clamp(integral_, config_.output_min, config_.output_max);
     raw = p + integral + d;
     u = limit(raw);
   }
@@ -111,13 +119,14 @@ double Pid::actuate(const Gains& g) noexcept {
   state_.gains = g;
   state_.output = u;
   state_.saturated = u != raw;
+  state_.integral_held = held;
   state_.held = false;
   return u;
 }
 
-double Pid::step(double setpoint, double measurement, double dt_s, const Gains& gains) noexcept {
+double Pid::step(double setpoint, double measurement, double dt_s, const Gains& gains, const Actuator& a) noexcept {
   observe(setpoint, measurement, dt_s);
-  return actuate(gains);
+  return actuate(gains, a);
 }
 
 }  // namespace chassis::control

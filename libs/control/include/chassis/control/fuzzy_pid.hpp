@@ -73,6 +73,7 @@ struct ChannelState {
   double kp = 0.0, ki = 0.0, kd = 0.0;  // in force this step
   double output = 0.0;
   bool saturated = false;
+  bool integral_held = false;  // the plant did not follow: no integration this step
   bool fuzzy = false;  // the gains came from the tuner this step
   bool held = false;   // invalid input: previous output held
 };
@@ -81,7 +82,8 @@ class FuzzyPid {
  public:
   explicit FuzzyPid(ChannelConfig config);  // validates
 
-  double step(double setpoint, double measurement, double dt_s) noexcept;
+  // `actuator`: what the loop around it allows this step (pid.hpp).
+  double step(double setpoint, double measurement, double dt_s, const Actuator& actuator = {}) noexcept;
   void reset(double output = 0.0) noexcept;
 
   // Switch between the tuned and the fixed controller at run time; the

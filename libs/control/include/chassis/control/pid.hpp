@@ -17,6 +17,15 @@
 //   tuning parameter; back-calculation would need a tracking time constant
 //   that, with Kp and Ki changing every step, has no fixed right value. The
 //   integral itself is also kept inside the output limits.
+// - What lies beyond the PID's own output limits is told to it each step
+//   (Actuator): the window the output may take before the command it is part
+//   of saturates (the command is feed-forward + output, clamped to the
+//   drive's limit), and whether the plant follows at all. The output is
+//   limited to that window and integration is conditional on it exactly as
+//   on the output limits; a plant that does not follow (a disabled or
+//   faulted drive, a wheel that does not track its command) holds the
+//   integral in the direction it cannot follow. docs/fuzzy_pid.md §7 argues
+//   the choice.
 // - Derivative on the measurement, not the error, so a set-point step does
 //   not kick the output; filtered (time constant Tf) because a wheel encoder
 //   difference is noisy. Backward-Euler form of Tf·v' + v = ẏ, stable for
@@ -48,6 +57,15 @@ struct PidConfig {
 // Throws std::invalid_argument naming the first bad field.
 void validate(const PidConfig& config);
 
+// What the rest of the loop allows one step (see above). The default allows
+// anything within the PID's own limits.
+struct Actuator {
+  double lo = -std::numeric_limits<double>::infinity();  // the output's window this step
+  double hi = std::numeric_limits<double>::infinity();
+  bool hold_up = false;    // the plant does not follow upwards: the integral may not grow
+  bool hold_down = false;  // ... downwards: it may not shrink
+};
+
 // What one step computed: what a ControllerState publishes.
 struct PidState {
   double setpoint = 0.0;
@@ -58,7 +76,8 @@ struct PidState {
   double p = 0.0, i = 0.0, d = 0.0;
   double output = 0.0;
   Gains gains;              // in force this step
-  bool saturated = false;   // the output was cut by its limits or its rate limit
+  bool saturated = false;   // the output was cut by its limits, its rate limit or the actuator's window
+  bool integral_held = false;  // the plant did not follow: this step's increment was dropped
   bool held = false;        // the inputs were invalid: the output is the previous one
 };
 
@@ -67,14 +86,15 @@ class Pid {
   explicit Pid(const PidConfig& config);  // validates
 
   // One step with the given gains: observe() then actuate().
-  double step(double setpoint, double measurement, double dt_s, const Gains& gains) noexcept;
+  double step(double setpoint, double measurement, double dt_s, const Gains& gains,
+              const Actuator& actuator = {}) noexcept;
 
   // The two halves of step(), for a gain scheduler that needs this step's
   // error and error rate before it picks the gains. observe() returns false
   // (and the following actuate() holds the previous output) if setpoint or
   // measurement is not finite or dt_s is not a finite number > 0.
   bool observe(double setpoint, double measurement, double dt_s) noexcept;
-  double actuate(const Gains& gains) noexcept;
+  double actuate(const Gains& gains, const Actuator& actuator = {}) noexcept;
 
   // Forget the history; the next output starts from `output` (clamped into
   // the limits): the integral takes it, so a hand-over from another
