@@ -1,9 +1,12 @@
 # planner: modes, limits, command timeout, path following (services/planner/README.md).
 rate_hz: 50
 
+vehicle: ../vehicles/table1.yaml   # its ranges bound what OperatorInput may ask (with the limits below)
+
 input:
   timeout_ms: 250            # no valid OperatorInput this long: controlled stop at the deceleration limits
   require_deadman: true      # scenarios that run without one say so in their own planner file
+  reset_after_timeout: false # after a timeout: neutral is enough to move again (true: and a reset)
 
 odometry_timeout_ms: 200     # heading hold and paths need odometry at least this fresh
 

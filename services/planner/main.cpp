@@ -6,9 +6,11 @@
 #include "chassis/config/config.hpp"
 #include "chassis/core/clock.hpp"
 #include "chassis/core/log.hpp"
+#include "chassis/service/authority.hpp"
 #include "chassis/service/estop.hpp"
 #include "chassis/service/service.hpp"
 #include "chassis/service/topics.hpp"
+#include "chassis/service/vehicle.hpp"
 #include "planner.hpp"
 
 using namespace std::chrono_literals;
@@ -26,23 +28,34 @@ int main(int argc, char** argv) {
         // The path file is the planner's own: every key in it must mean something.
       }
     }
+    // The vehicle's ranges for the door rule on OperatorInput; without a
+    // vehicle file, the planner's own limits alone.
+    if (auto v = cfg.find<std::string>("vehicle")) {
+      config.vehicle_limits = cs::service::InputLimits::from_vehicle(
+          cs::service::load_vehicle(cs::config::Node::load_file(s.resolve_path(*v))));
+    }
+    const auto operators = cs::service::Operators::from_environment();
     s.finish_config();
     const auto period_ns = static_cast<std::int64_t>(1e9 / config.rate_hz);
-    cs::log::info("%zu paths; input timeout %.0f ms, deadman %s; %.0f Hz", paths.size(),
+    cs::log::info("%zu paths; input timeout %.0f ms, deadman %s; %.0f Hz; operators: %s", paths.size(),
                   static_cast<double>(config.input_timeout_ns) * 1e-6, config.require_deadman ? "required" : "not required",
-                  config.rate_hz);
+                  config.rate_hz, operators.describe().c_str());
 
     cs::planner::Planner planner(config, std::move(paths));
     std::mutex mutex;  // the planner, the e-stop switch and the notices
     auto& p = s.participant();
     cs::service::EStopSwitch estop(p);
-    cs::service::EStopMonitor monitor(p, [](bool engaged, const std::string& why) {
-      if (engaged) {
-        cs::log::warn("e-stop engaged: %s", why.c_str());
-      } else {
-        cs::log::info("e-stop released");
-      }
-    });
+    cs::service::EStopMonitor monitor(
+        p,
+        [](bool engaged, const std::string& why) {
+          if (engaged) {
+            cs::log::warn("e-stop engaged: %s", why.c_str());
+          } else {
+            cs::log::info("e-stop released");
+          }
+        },
+        {}, [&](const std::string& refused) { s.diagnose(cs::msg::DiagnosticLevel::Warn, "estop.release_refused", 0, "%s", refused.c_str()); },
+        operators);
     auto setpoints = cs::topics::writer(p, cs::topics::body_setpoint);
 
     // Under the mutex: publish what the planner has to say.
@@ -61,9 +74,11 @@ int main(int argc, char** argv) {
     };
 
     auto inputs = cs::topics::reader(p, cs::topics::operator_input,
-                                     [&](const cs::msg::OperatorInput& in, const cs::dds::SampleInfo&) {
+                                     [&](const cs::msg::OperatorInput& in, const cs::dds::SampleInfo& info) {
+      std::string why;
+      const bool from_operator = operators.admits(in.header, info, &why);
       std::lock_guard lock(mutex);
-      planner.on_input(in, cs::clock::monotonic_ns());
+      planner.on_input(in, cs::clock::monotonic_ns(), from_operator, why);
       drain();  // an e-stop press is published now, not at the next cycle
     });
     auto odometry = cs::topics::reader(p, cs::topics::odometry, [&](const cs::msg::Odometry& o, const cs::dds::SampleInfo&) {

@@ -42,8 +42,6 @@ StickScale read_scale(const Node& n, const PlannerConfig& c) {
 
 std::int64_t ms_to_ns(double ms) { return static_cast<std::int64_t>(ms * 1e6); }
 
-bool finite(double v) { return std::isfinite(v); }
-
 }  // namespace
 
 PlannerConfig read_config(const Node& cfg) {
@@ -52,6 +50,7 @@ PlannerConfig read_config(const Node& cfg) {
   if (auto in = cfg.child("input")) {
     c.input_timeout_ns = ms_to_ns(in->get_or<double>("timeout_ms", 250.0, config::positive));
     c.require_deadman = in->get_or<bool>("require_deadman", true);
+    c.reset_after_timeout = in->get_or<bool>("reset_after_timeout", false);
   }
   c.odometry_timeout_ns = ms_to_ns(cfg.get_or<double>("odometry_timeout_ms", 200.0, config::positive));
   const Node lim = cfg.at("limits");
@@ -90,6 +89,7 @@ const char* to_string(StopReason r) {
     case StopReason::Deadman: return "deadman released";
     case StopReason::EStop: return "e-stop";
     case StopReason::Rearm: return "waiting for neutral after e-stop";
+    case StopReason::Returned: return "waiting for neutral after an operator timeout";
     case StopReason::Idle: return "idle";
     case StopReason::NoOdometry: return "no odometry";
     case StopReason::PathError: return "path error";
@@ -99,7 +99,13 @@ const char* to_string(StopReason r) {
 }
 
 Planner::Planner(PlannerConfig config, std::map<std::string, PathSpec> paths)
-    : config_(std::move(config)), paths_(std::move(paths)), guard_(config_.vx, config_.vy, config_.wz) {}
+    : config_(std::move(config)), paths_(std::move(paths)), guard_(config_.vx, config_.vy, config_.wz) {
+  service::InputLimits own;
+  own.vx_mps = config_.vx.speed;
+  own.vy_mps = config_.vy.speed;
+  own.yaw_rate_radps = config_.wz.speed;
+  input_limits_ = config_.vehicle_limits.tighten(own);
+}
 
 void Planner::notice(msg::DiagnosticLevel level, std::string key, std::string message) {
   notices_.push_back({level, std::move(key), std::move(message)});
@@ -109,47 +115,42 @@ std::vector<Notice> Planner::take_notices() { return std::exchange(notices_, {})
 
 EStopRequest Planner::take_estop_request() { return std::exchange(estop_request_, EStopRequest::None); }
 
-bool Planner::on_input(const msg::OperatorInput& in, std::int64_t now_ns) {
-  // The e-stop button first: it counts even in an input refused below.
-  if (in.estop && !estop_button_) {
+bool Planner::on_input(const msg::OperatorInput& in, std::int64_t now_ns, bool from_operator,
+                       const std::string& why_not) {
+  const std::string source = in.header.source.str();
+  if (buttons_.size() > 64) std::erase_if(buttons_, [&](const auto& kv) { return kv.first != source; });
+  Buttons& was = buttons_[source];
+  // The e-stop button first: anyone may stop the vehicle, and a press counts
+  // even in an input refused below.
+  if (in.estop && !was.estop) {
     own_estop_ = true;
     estop_request_ = EStopRequest::Engage;
-    estop_reason_ = "e-stop button (" + in.header.source.str() + ")";
+    estop_reason_ = "e-stop button (" + source + ")";
+  }
+  const bool reset_edge = in.reset && !was.reset && !in.estop;
+  was = {in.estop, in.reset};
+  if (!from_operator) {
+    if (reset_edge) {
+      notice(msg::DiagnosticLevel::Warn, "reset.refused", "reset refused: " + why_not);
+    } else {
+      notice(msg::DiagnosticLevel::Warn, "operator_input.not_operator",
+             "OperatorInput ignored: " + why_not + "; only the deployment's operators drive the vehicle");
+    }
+    return false;
   }
   // Released even when this instance did not engage it: a planner restarted
   // while its e-stop was latched must still be able to release it in every
   // other process's monitor. Another process's e-stop stays theirs.
-  if (in.reset && !reset_button_ && !in.estop) {
+  if (reset_edge) {
     own_estop_ = false;
+    need_reset_ = false;
     estop_request_ = EStopRequest::Release;
     notice(msg::DiagnosticLevel::Info, "estop.reset", "operator reset: the planner's e-stop is released");
   }
-  estop_button_ = in.estop;
-  reset_button_ = in.reset;
 
-  const auto mode = static_cast<std::int32_t>(in.mode);
-  if (mode < 0 || mode >= msg::EnumTraits<msg::DriveMode>::count) {
-    notice(msg::DiagnosticLevel::Error, "operator_input.mode", format("OperatorInput mode %d is not a DriveMode; refused", mode));
-    return false;
-  }
-  const double values[] = {in.stick_x, in.stick_y, in.stick_yaw, in.oblique_angle_rad, in.vx_mps, in.vy_mps, in.wz_radps};
-  for (double v : values) {
-    if (!finite(v)) {
-      notice(msg::DiagnosticLevel::Error, "operator_input.not_finite", "OperatorInput has a NaN or infinite value; refused");
-      return false;
-    }
-  }
-  constexpr double tol = 1e-9;
-  if (std::abs(in.stick_x) > 1 + tol || std::abs(in.stick_y) > 1 + tol || std::abs(in.stick_yaw) > 1 + tol) {
-    notice(msg::DiagnosticLevel::Error, "operator_input.stick_range",
-           format("OperatorInput stick (%.3f, %.3f, %.3f) outside [-1, 1]; refused", in.stick_x, in.stick_y, in.stick_yaw));
-    return false;
-  }
-  if (in.direct_velocity && (std::abs(in.vx_mps) > config_.vx.speed + tol || std::abs(in.vy_mps) > config_.vy.speed + tol ||
-                             std::abs(in.wz_radps) > config_.wz.speed + tol)) {
-    notice(msg::DiagnosticLevel::Error, "operator_input.velocity_range",
-           format("OperatorInput velocity (%.3f m/s, %.3f m/s, %.3f rad/s) beyond the planner's limits; refused",
-                  in.vx_mps, in.vy_mps, in.wz_radps));
+  // The door rule of OperatorInput (libs/service validate.hpp).
+  if (auto why = service::check(in, input_limits_)) {
+    notice(msg::DiagnosticLevel::Error, why->key, why->message);
     return false;
   }
   // A scenario's direct velocities are smooth functions of time (§3.2's
@@ -179,8 +180,8 @@ bool Planner::on_input(const msg::OperatorInput& in, std::int64_t now_ns) {
 }
 
 bool Planner::on_odometry(const msg::Odometry& o, std::int64_t now_ns) {
-  if (!finite(o.x_m) || !finite(o.y_m) || !finite(o.yaw_rad)) {
-    notice(msg::DiagnosticLevel::Error, "odometry.not_finite", "Odometry pose has a NaN or infinite value; ignored");
+  if (auto why = service::check(o, input_limits_)) {
+    notice(msg::DiagnosticLevel::Error, why->key, why->message);
     return false;
   }
   odom_ = o;
@@ -245,6 +246,13 @@ void Planner::set_stop(StopReason r) {
     case StopReason::Rearm:
       notice(msg::DiagnosticLevel::Info, "estop.rearm",
              "e-stop released: waiting for neutral sticks (and the deadman released) before moving");
+      break;
+    case StopReason::Returned:
+      notice(msg::DiagnosticLevel::Warn, "operator_input.returned",
+             need_reset_ ? "OperatorInput back after a timeout: waiting for a reset and neutral sticks (deadman "
+                           "released) before moving"
+                         : "OperatorInput back after a timeout: waiting for neutral sticks (deadman released) before "
+                           "moving");
       break;
     case StopReason::NoOdometry:
       notice(msg::DiagnosticLevel::Error, "odometry.stale",
@@ -372,13 +380,24 @@ msg::BodySetpoint Planner::step(std::int64_t now_ns, double dt, bool estop_engag
   const bool fresh = have_input_ && now_ns - input_rx_ns_ <= config_.input_timeout_ns;
   if (!fresh) {
     why = StopReason::NoInput;
+    if (have_input_ && !returned_) {
+      // An operator that went silent (frozen, unplugged, out of range) and
+      // comes back does not resume motion by itself: it must be seen at
+      // neutral first (and reset, where configured).
+      rearm_ = true;
+      returned_ = true;
+      need_reset_ = config_.reset_after_timeout;
+    }
   } else {
     if (input_.mode != mode_) enter_mode(input_.mode);
-    if (rearm_ && neutral()) rearm_ = false;
+    if (rearm_ && neutral() && !need_reset_) {
+      rearm_ = false;
+      returned_ = false;
+    }
     if (config_.require_deadman && !input_.deadman) {
       why = StopReason::Deadman;
     } else if (rearm_) {
-      why = StopReason::Rearm;
+      why = returned_ ? StopReason::Returned : StopReason::Rearm;
     } else {
       kinematics::BodyTwist rate;
       const auto cmd = commanded_velocity(now_ns, &rate);

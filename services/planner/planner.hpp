@@ -20,6 +20,7 @@
 #include "chassis/config/config.hpp"
 #include "chassis/kinematics/types.hpp"
 #include "chassis/msg/types.hpp"
+#include "chassis/service/validate.hpp"
 #include "follower.hpp"
 #include "path.hpp"
 #include "shaper.hpp"
@@ -38,6 +39,13 @@ struct PlannerConfig {
   std::int64_t input_timeout_ns = 250'000'000;
   std::int64_t odometry_timeout_ns = 200'000'000;
   bool require_deadman = true;
+  // After an operator timeout, motion resumes only once the operator has
+  // been seen at neutral — and, with this, has pressed reset.
+  bool reset_after_timeout = false;
+  // The vehicle's ranges for the door rule on OperatorInput (validate.hpp),
+  // from the vehicle file when the configuration names one; the planner's
+  // own speed limits tighten them.
+  service::InputLimits vehicle_limits;
   bool stop_jerk_limited = false;  // stops ramp in at the jerk limit, or brake at once
   AxisLimits vx, vy, wz;
   StickScale normal, turbo;
@@ -59,6 +67,7 @@ enum class StopReason {
   Deadman,        // deadman released
   EStop,          // e-stop engaged (this or any process)
   Rearm,          // after an e-stop: waiting for the operator to let go once
+  Returned,       // after an operator timeout: waiting for neutral (and a reset, if configured)
   Idle,           // MODE_IDLE requested
   NoOdometry,     // a mode that needs odometry has none
   PathError,      // MODE_PATH with a missing or unknown path name
@@ -78,10 +87,14 @@ class Planner {
  public:
   Planner(PlannerConfig config, std::map<std::string, PathSpec> paths);
 
-  // An OperatorInput received at now_ns (CLOCK_MONOTONIC). An e-stop press is
-  // honoured even in an input that is otherwise refused. Returns false when
-  // the input was refused (the last valid one stays in force until the timeout).
-  bool on_input(const msg::OperatorInput& in, std::int64_t now_ns);
+  // An OperatorInput received at now_ns (CLOCK_MONOTONIC). `from_operator`:
+  // its writer is one of the deployment's operator consoles
+  // (service::Operators; `why_not` says why not). An e-stop press is
+  // honoured from anyone, even in an input that is otherwise refused; the
+  // reset and motion only from an operator. Returns false when the input was
+  // refused (the last valid one stays in force until the timeout).
+  bool on_input(const msg::OperatorInput& in, std::int64_t now_ns, bool from_operator = true,
+                const std::string& why_not = {});
   // False when refused (non-finite).
   bool on_odometry(const msg::Odometry& odom, std::int64_t now_ns);
 
@@ -135,10 +148,16 @@ class Planner {
   bool have_odom_ = false;
   std::int64_t odom_rx_ns_ = 0;
 
-  bool estop_button_ = false;  // previous input's buttons, for edges
-  bool reset_button_ = false;
+  struct Buttons {
+    bool estop = false;
+    bool reset = false;
+  };
+  std::map<std::string, Buttons> buttons_;  // previous input's buttons per writer, for edges
+  service::InputLimits input_limits_;        // the door rule's ranges
   bool own_estop_ = false;     // this process engaged it
   bool rearm_ = false;         // an e-stop happened: wait for neutral
+  bool returned_ = false;      // rearm_ is for an operator timeout
+  bool need_reset_ = false;    // ... and needs a reset first (reset_after_timeout)
   EStopRequest estop_request_ = EStopRequest::None;
   std::string estop_reason_;
 

@@ -615,6 +615,84 @@ TEST(Planner, AnEStopFromAnotherProcessAlsoStops) {
   EXPECT_EQ(b.planner.take_estop_request(), EStopRequest::None) << "not ours to release";
 }
 
+// Issue 11, finding 5: an operator frozen past the timeout (teleop under
+// SIGSTOP, a radio out of range) that comes back still asking for motion does
+// not resume it: the planner holds zero until it has seen the operator at
+// neutral.
+TEST(Planner, AStaleOperatorThatComesBackDoesNotResumeUntilSeenAtNeutral) {
+  Bench b;
+  b.run(velocity(0.8, 0, 0), 5.0);
+  ASSERT_DOUBLE_EQ(b.sp.vx_mps, 0.8);
+  for (int i = 0; i < 100; ++i) b.tick(nullptr);  // frozen for 2 s
+  ASSERT_EQ(b.sp.vx_mps, 0.0);
+  b.planner.take_notices();
+  // Thawed, its stream says 0.8 m/s again, as when it froze.
+  b.run(velocity(0.8, 0, 0), 5.0);
+  EXPECT_EQ(b.sp.vx_mps, 0.0) << "resumed motion after a timeout without the operator letting go";
+  EXPECT_EQ(b.planner.stop_reason(), StopReason::Returned);
+  EXPECT_TRUE(b.has_notice("operator_input.returned"));
+  auto neutral = velocity(0, 0, 0);
+  neutral.deadman = false;
+  b.tick(&neutral);
+  b.run(velocity(0.8, 0, 0), 4.0);
+  EXPECT_DOUBLE_EQ(b.sp.vx_mps, 0.8) << "after neutral the operator drives again";
+}
+
+TEST(Planner, WhereConfiguredAReturningOperatorMustAlsoReset) {
+  auto c = planner_config();
+  c.reset_after_timeout = true;
+  Bench b(c);
+  b.run(velocity(0.8, 0, 0), 5.0);
+  for (int i = 0; i < 50; ++i) b.tick(nullptr);
+  auto neutral = velocity(0, 0, 0);
+  neutral.deadman = false;
+  b.run(neutral, 0.5);
+  b.run(velocity(0.8, 0, 0), 2.0);
+  EXPECT_EQ(b.sp.vx_mps, 0.0) << "neutral alone is not enough";
+  auto reset = neutral;
+  reset.reset = true;
+  b.tick(&reset);
+  b.run(neutral, 0.2);
+  b.run(velocity(0.8, 0, 0), 4.0);
+  EXPECT_DOUBLE_EQ(b.sp.vx_mps, 0.8);
+}
+
+// Issue 11, finding 4: only the deployment's operators drive and reset; a
+// stranger's e-stop press still stops.
+TEST(Planner, OnlyOperatorsDriveAndResetAnyoneMayStop) {
+  Bench b;
+  auto stranger = velocity(0.8, 0, 0);
+  EXPECT_FALSE(b.planner.on_input(stranger, b.now, /*from_operator=*/false, "'rogue@x' is not an operator (teleop)"));
+  EXPECT_TRUE(b.has_notice("operator_input.not_operator"));
+  b.run(velocity(0.5, 0, 0), 4.0);
+  ASSERT_DOUBLE_EQ(b.sp.vx_mps, 0.5);
+  // The operator presses the e-stop.
+  auto press = velocity(0.5, 0, 0);
+  press.estop = true;
+  b.tick(&press);
+  ASSERT_EQ(b.planner.take_estop_request(), EStopRequest::Engage);
+  b.run(velocity(0.5, 0, 0), 0.5);
+  // A stranger's reset edge, then its drive command: refused.
+  auto foreign = velocity(0, 0, 0);
+  foreign.header.source = "rogue@laptop";
+  foreign.deadman = false;
+  foreign.reset = true;
+  b.now += 1'000'000;
+  EXPECT_FALSE(b.planner.on_input(foreign, b.now, false, "'rogue@laptop' is not an operator (teleop)"));
+  EXPECT_TRUE(b.has_notice("reset.refused"));
+  EXPECT_EQ(b.planner.take_estop_request(), EStopRequest::None);
+  b.run(velocity(0.5, 0, 0), 2.0);
+  EXPECT_EQ(b.sp.vx_mps, 0.0) << "the operator's e-stop holds";
+  // A stranger's e-stop press does stop a moving vehicle.
+  Bench c;
+  c.run(velocity(0.5, 0, 0), 4.0);
+  auto stop = velocity(0, 0, 0);
+  stop.header.source = "rogue@laptop";
+  stop.estop = true;
+  c.planner.on_input(stop, c.now, false, "not an operator");
+  EXPECT_EQ(c.planner.take_estop_request(), EStopRequest::Engage);
+}
+
 TEST(Planner, FollowsThePapersSinusoidalYawRateClosely) {
   // §3.2 through the planner's limits: wz = 25 sin(2 pi t / 10 s) deg/s with
   // vx = vy = 0.5 m/s. The scenario's slope is fed forward: the setpoint is
@@ -814,6 +892,7 @@ TEST(PlannerConfig, TheShippedFilesLoadAndEveryScenarioPathExists) {
   EXPECT_EQ(c.input_timeout_ns, 250'000'000);
   EXPECT_TRUE(c.require_deadman);
   ASSERT_EQ(cfg.at("path").get<std::string>("file"), "../scenarios/paths.yaml");
+  EXPECT_EQ(cfg.get<std::string>("vehicle"), "../vehicles/table1.yaml");  // read by main.cpp: the door rule's ranges
   cfg.check_all_used();
   const auto doc = config::Node::load_file(testing::source_path("deploy/scenarios/paths.yaml"));
   const auto paths = load_paths(doc);
