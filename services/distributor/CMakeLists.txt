@@ -1,5 +1,5 @@
 add_library(chassis_distributor STATIC distributor.cpp)
 target_include_directories(chassis_distributor PUBLIC .)
-target_link_libraries(chassis_distributor PUBLIC chassis::options chassis::config chassis::kinematics chassis::msg)
+target_link_libraries(chassis_distributor PUBLIC chassis::options chassis::config chassis::kinematics chassis::msg chassis::service)
 
 chassis_executable(distributor SOURCES main.cpp LIBS chassis_distributor chassis::service chassis::core)

@@ -12,8 +12,6 @@ std::string fmt(const char* f, double a, double b = 0) {
   return buf;
 }
 
-bool finite(double v) { return std::isfinite(v); }
-
 }  // namespace
 
 Limits read_limits(const config::Node& cfg, double max_wheel_speed_radps) {
@@ -29,32 +27,24 @@ Limits read_limits(const config::Node& cfg, double max_wheel_speed_radps) {
   return limits;
 }
 
-Distributor::Distributor(const kinematics::Kinematics& kinematics, const Limits& limits)
-    : kinematics_(kinematics), limits_(limits) {}
+Distributor::Distributor(const kinematics::Kinematics& kinematics, const Limits& limits,
+                         const service::InputLimits& vehicle)
+    : kinematics_(kinematics), limits_(limits) {
+  service::InputLimits own;
+  own.speed_mps = limits.max_speed_mps;
+  own.yaw_rate_radps = limits.max_yaw_rate_radps;
+  own.accel_mps2 = limits.max_accel_mps2;
+  own.yaw_accel_radps2 = limits.max_yaw_accel_radps2;
+  own.measured_wheel_speed_radps = limits.max_wheel_speed_measured_radps;
+  input_limits_ = vehicle.tighten(own);
+}
 
 std::optional<msg::WheelTargets> Distributor::distribute(const msg::BodySetpoint& sp, Rejection* why) const {
   auto reject = [&](std::string key, std::string message) -> std::optional<msg::WheelTargets> {
     if (why != nullptr) *why = {std::move(key), std::move(message)};
     return std::nullopt;
   };
-  const double values[] = {sp.vx_mps, sp.vy_mps, sp.wz_radps, sp.ax_mps2, sp.ay_mps2, sp.awz_radps2};
-  for (double v : values) {
-    if (!finite(v)) return reject("body_setpoint.not_finite", "BodySetpoint has a NaN or infinite value; refused");
-  }
-  const double speed = std::hypot(sp.vx_mps, sp.vy_mps);
-  if (speed > limits_.max_speed_mps) {
-    return reject("body_setpoint.speed", fmt("BodySetpoint speed %.3f m/s exceeds the limit %.3f m/s; refused", speed,
-                                             limits_.max_speed_mps));
-  }
-  if (std::abs(sp.wz_radps) > limits_.max_yaw_rate_radps) {
-    return reject("body_setpoint.yaw_rate", fmt("BodySetpoint yaw rate %.3f rad/s exceeds the limit %.3f rad/s; refused",
-                                                sp.wz_radps, limits_.max_yaw_rate_radps));
-  }
-  const double accel = std::hypot(sp.ax_mps2, sp.ay_mps2);
-  if (accel > limits_.max_accel_mps2 || std::abs(sp.awz_radps2) > limits_.max_yaw_accel_radps2) {
-    return reject("body_setpoint.accel", fmt("BodySetpoint acceleration (%.3f m/s^2, %.3f rad/s^2) out of range; refused",
-                                             accel, sp.awz_radps2));
-  }
+  if (auto r = service::check(sp, input_limits_)) return reject(std::move(r->key), std::move(r->message));
 
   msg::WheelTargets t{};
   t.enable = sp.enable;
@@ -79,19 +69,9 @@ std::optional<msg::WheelTargets> Distributor::distribute(const msg::BodySetpoint
 }
 
 std::optional<msg::Odometry> Distributor::odometry(const msg::WheelState& ws, Rejection* why) {
-  for (double w : ws.speed_radps) {
-    if (!finite(w)) {
-      if (why != nullptr) *why = {"wheel_state.not_finite", "WheelState has a NaN or infinite speed; ignored"};
-      return std::nullopt;
-    }
-    if (std::abs(w) > limits_.max_wheel_speed_measured_radps) {
-      if (why != nullptr) {
-        *why = {"wheel_state.implausible",
-                fmt("WheelState speed %.2f rad/s beyond the plausible %.2f rad/s; ignored", w,
-                    limits_.max_wheel_speed_measured_radps)};
-      }
-      return std::nullopt;
-    }
+  if (auto r = service::check(ws, input_limits_)) {
+    if (why != nullptr) *why = {std::move(r->key), std::move(r->message)};
+    return std::nullopt;
   }
   const auto w = kinematics::WheelSpeeds::from_array(ws.speed_radps);
   const auto twist = kinematics_.body_twist(w);

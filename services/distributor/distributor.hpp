@@ -11,6 +11,7 @@
 #include "chassis/kinematics/kinematics.hpp"
 #include "chassis/kinematics/pose.hpp"
 #include "chassis/msg/types.hpp"
+#include "chassis/service/validate.hpp"
 
 namespace chassis::distributor {
 
@@ -36,10 +37,11 @@ struct Rejection {
 
 class Distributor {
  public:
-  Distributor(const kinematics::Kinematics& kinematics, const Limits& limits);
+  // `vehicle`: the vehicle file's ranges (validate.hpp); `limits` tighten them.
+  Distributor(const kinematics::Kinematics& kinematics, const Limits& limits, const service::InputLimits& vehicle = {});
 
-  // BodySetpoint -> WheelTargets. A setpoint with a non-finite or out-of-range
-  // value is refused (the returned targets are empty) and `why` says which.
+  // BodySetpoint -> WheelTargets. A setpoint the door rule refuses
+  // (validate.hpp: non-finite, out of range) gives no targets and `why` says why.
   std::optional<msg::WheelTargets> distribute(const msg::BodySetpoint& sp, Rejection* why) const;
 
   // WheelState -> Odometry: body velocity by A+, pose by exact-arc
@@ -53,6 +55,7 @@ class Distributor {
  private:
   kinematics::Kinematics kinematics_;
   Limits limits_;
+  service::InputLimits input_limits_;  // the door rules' ranges
   kinematics::Pose2d pose_{};
   kinematics::BodyTwist last_twist_{};
   std::int64_t last_stamp_ns_ = 0;

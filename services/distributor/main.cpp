@@ -23,7 +23,8 @@ int main(int argc, char** argv) {
         static_cast<std::int64_t>(cfg.get_or<double>("setpoint_timeout_ms", 250.0, cs::config::positive) * 1e6);
     s.finish_config();
 
-    cs::distributor::Distributor d(cs::kinematics::Kinematics(vehicle.geometry), limits);
+    cs::distributor::Distributor d(cs::kinematics::Kinematics(vehicle.geometry), limits,
+                                   cs::service::InputLimits::from_vehicle(vehicle));
     auto& p = s.participant();
     // Each writer is used from one reader's callback only.
     auto targets = cs::topics::writer(p, cs::topics::wheel_targets);

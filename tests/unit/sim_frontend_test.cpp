@@ -8,6 +8,8 @@
 
 #include "chassis/config/config.hpp"
 #include "chassis/plant/config.hpp"
+#include "chassis/service/validate.hpp"
+#include "chassis/service/vehicle.hpp"
 #include "chassis/testing/process.hpp"
 #include "frontend.hpp"
 #include "sim_loop.hpp"
@@ -36,24 +38,34 @@ plant::PlantParams params() {
   return p;
 }
 
-TEST(SimFrontend, RejectsWhatMustNotMoveAMotor) {
+TEST(SimFrontend, RefusesWhatMustNotMoveAMotor) {
+  // The door rule the sim applies to MotorCommands (libs/service validate.hpp),
+  // with the vehicle's ranges.
+  const auto limits = service::InputLimits::from_vehicle(
+      service::load_vehicle(config::Node::load_file(testing::source_path("deploy/vehicles/table1.yaml"))));
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
-  EXPECT_EQ(reject_reason(speed_command({1, 2, 3, 4})), std::nullopt);
-  EXPECT_EQ(reject_reason(speed_command({1, 2, 300, 4})), std::nullopt);  // the drive clamps to max speed
-  EXPECT_EQ(reject_reason(speed_command({1, nan, 3, 4})), "speed_radps is not finite");
-  EXPECT_EQ(reject_reason(speed_command({1, 2, -inf, 4})), "speed_radps is not finite");
-  auto t = speed_command({nan, nan, nan, nan});  // the unused array is not looked at
+  auto key = [&](const msg::MotorCommands& c) {
+    const auto why = service::check(c, limits);
+    return why ? why->key : std::string();
+  };
+  EXPECT_EQ(key(speed_command({1, 2, 3, 4})), "");
+  EXPECT_EQ(key(speed_command({1, 2, 14, -14})), "") << "the wheel limit itself";
+  EXPECT_EQ(key(speed_command({1, 2, 300, 4})), "motor_commands.speed") << "never clamped into motion";
+  EXPECT_EQ(key(speed_command({1, 2, 1e300, 4})), "motor_commands.speed");
+  EXPECT_EQ(key(speed_command({1, nan, 3, 4})), "motor_commands.not_finite");
+  EXPECT_EQ(key(speed_command({1, 2, -inf, 4})), "motor_commands.not_finite");
+  auto t = speed_command({0, 0, 0, 0});
   t.mode = msg::CommandMode::Throttle;
   t.throttle_pct = {10, -100, 100, 0};
-  EXPECT_EQ(reject_reason(t), std::nullopt);
+  EXPECT_EQ(key(t), "");
   t.throttle_pct[2] = 100.5;
-  EXPECT_EQ(reject_reason(t), "throttle_pct outside -100..100");
+  EXPECT_EQ(key(t), "motor_commands.throttle");
   t.throttle_pct[2] = nan;
-  EXPECT_EQ(reject_reason(t), "throttle_pct is not finite");
+  EXPECT_EQ(key(t), "motor_commands.not_finite");
   auto m = speed_command({0, 0, 0, 0});
   m.mode = static_cast<msg::CommandMode>(7);
-  EXPECT_EQ(reject_reason(m), "mode is not COMMAND_SPEED or COMMAND_THROTTLE");
+  EXPECT_EQ(key(m), "motor_commands.mode");
 }
 
 TEST(SimFrontend, OneMessageIsFourDriveCommands) {

@@ -4,25 +4,6 @@
 
 namespace chassis::sim {
 
-std::optional<std::string_view> reject_reason(const msg::MotorCommands& c) {
-  switch (c.mode) {
-    case msg::CommandMode::Speed:
-      for (double v : c.speed_radps) {
-        if (!std::isfinite(v)) return "speed_radps is not finite";
-      }
-      // Speeds beyond the drive's maximum are clamped by the drive, as a
-      // Curtis clamps to its Max Speed.
-      return std::nullopt;
-    case msg::CommandMode::Throttle:
-      for (double v : c.throttle_pct) {
-        if (!std::isfinite(v)) return "throttle_pct is not finite";
-        if (std::abs(v) > 100.0) return "throttle_pct outside -100..100";
-      }
-      return std::nullopt;
-  }
-  return "mode is not COMMAND_SPEED or COMMAND_THROTTLE";
-}
-
 std::array<plant::DriveCommand, 4> drive_commands(const msg::MotorCommands& c) {
   std::array<plant::DriveCommand, 4> out{};
   for (std::size_t i = 0; i < out.size(); ++i) {

@@ -12,10 +12,9 @@
 
 namespace chassis::sim {
 
-// Why a MotorCommands must not reach the drives (design §8: a non-finite or
-// out-of-range value is rejected and the last safe command held), or nullopt.
-// Only the array the mode selects is checked; the other is not used.
-[[nodiscard]] std::optional<std::string_view> reject_reason(const msg::MotorCommands& c);
+// What MotorCommands may reach the drives is the topic's door rule
+// (libs/service validate.hpp: finite, within the vehicle's wheel speed limit,
+// throttle within ±100, a known mode), applied in main.cpp.
 
 // The four drive commands one MotorCommands carries.
 [[nodiscard]] std::array<plant::DriveCommand, 4> drive_commands(const msg::MotorCommands& c);

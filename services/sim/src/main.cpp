@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <memory>
 #include <optional>
+#include <mutex>
 #include <string>
 #include <thread>
 
@@ -119,16 +120,20 @@ int run(service::Service& s) {
 
   CommandInbox inbox;
   std::atomic<std::uint64_t> rejected{0};
-  std::atomic<const char*> reject_why{""};
-  auto commands = topics::reader(s.participant(), topics::motor_commands,
-                                 [&](const msg::MotorCommands& c, const dds::SampleInfo&) {
-                                   if (auto why = reject_reason(c)) {
-                                     reject_why.store(why->data(), std::memory_order_relaxed);
-                                     rejected.fetch_add(1, std::memory_order_relaxed);
-                                     return;
-                                   }
-                                   inbox.push(clock::monotonic_ns(), c);
-                                 });
+  std::mutex reject_mutex;
+  std::string reject_why;
+  // The door rule: a refused command never reaches the drives (they hold
+  // the last valid one, and their watchdog stops them if nothing valid follows).
+  auto commands = topics::checked_reader(
+      s.participant(), topics::motor_commands, settings.limits,
+      [&](const msg::MotorCommands& c, const dds::SampleInfo&) { inbox.push(clock::monotonic_ns(), c); },
+      [&](const service::Refusal& why) {
+        {
+          std::lock_guard lock(reject_mutex);
+          reject_why = why.message;
+        }
+        rejected.fetch_add(1, std::memory_order_relaxed);
+      });
   service::EStopMonitor estop(s.participant(), [](bool engaged, const std::string& why) {
     if (engaged) {
       log::warn("e-stop engaged (%s): drives quick-stop", why.c_str());
@@ -183,9 +188,14 @@ int run(service::Service& s) {
     }
     const auto bad = rejected.load(std::memory_order_relaxed);
     if (bad != rejected_seen) {
+      std::string why;
+      {
+        std::lock_guard lock(reject_mutex);
+        why = reject_why;
+      }
       s.diagnose(msg::DiagnosticLevel::Error, "sim.motor_commands.rejected", 0,
-                 "rejected %llu MotorCommands (%s); the drives hold the last valid command",
-                 static_cast<unsigned long long>(bad - rejected_seen), reject_why.load(std::memory_order_relaxed));
+                 "rejected %llu MotorCommands (last: %s); the drives hold the last valid command",
+                 static_cast<unsigned long long>(bad - rejected_seen), why.c_str());
       rejected_seen = bad;
     }
     const auto dropped = inbox.dropped();

@@ -32,6 +32,7 @@ Settings read_settings(const config::Node& cfg, const Resolve& resolve) {
     out.plant.geometry = vehicle.geometry;
     out.plant.inertia = vehicle.inertia;
     out.vehicle_max_wheel_speed_radps = vehicle.max_wheel_speed_radps;
+    out.limits = service::InputLimits::from_vehicle(vehicle);
     out.vehicle_name = vehicle.name;
   }
   out.plant.drive = load_drive(resolve, cfg.at("drive"));

@@ -9,6 +9,7 @@
 
 #include "chassis/config/config.hpp"
 #include "chassis/plant/plant.hpp"
+#include "chassis/service/validate.hpp"
 #include "sim_loop.hpp"
 
 namespace chassis::sim {
@@ -17,6 +18,7 @@ struct Settings {
   plant::PlantParams plant;
   LoopTiming timing;
   double vehicle_max_wheel_speed_radps = 0.0;
+  service::InputLimits limits;  // the vehicle's ranges for the door rule on MotorCommands
   std::string vehicle_name;
 };
 
