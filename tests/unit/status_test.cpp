@@ -167,6 +167,31 @@ TEST(Status, ASilentLauncherIsNotBelievedAndEverythingFineIsNoProblem) {
   EXPECT_NE(render(r, false).find("all expected services up"), std::string::npos);
 }
 
+// Issue 11 item 1: a restarted controller's "waiting for reset" is shown
+// beside it, whether a launcher reports it or not.
+TEST(Status, WhatAServiceHoldsTheVehicleForIsShown) {
+  const std::int64_t now = 1000 * kS;
+  Observed o;
+  report(o, "fuzzy_pid", "h", msg::ServiceState::Ready, now);
+  o.services["fuzzy_pid@h"].msg.holding = "restarted, waiting for reset";
+  Settings settings;
+  auto r = evaluate(o, nullptr, settings, now, now);
+  EXPECT_EQ(row(r, "h", "fuzzy_pid").verdict, Verdict::Up);
+  EXPECT_EQ(row(r, "h", "fuzzy_pid").holding, "restarted, waiting for reset");
+  EXPECT_NE(render(r, false).find("    holds the vehicle: restarted, waiting for reset"), std::string::npos)
+      << render(r, false);
+  msg::LauncherStatus l{};
+  l.host = "h";
+  l.count = 1;
+  l.children[0] = child("fuzzy_pid", msg::ChildState::Running);
+  o.launchers["h"] = {l, now};
+  r = evaluate(o, nullptr, settings, now, now);
+  EXPECT_EQ(row(r, "h", "fuzzy_pid").holding, "restarted, waiting for reset");
+  o.services["fuzzy_pid@h"].msg.holding = "";
+  r = evaluate(o, nullptr, settings, now, now);
+  EXPECT_EQ(row(r, "h", "fuzzy_pid").holding, "");
+}
+
 TEST(Status, AClockOffBeyondTheThresholdIsAProblemAndTheEStopIsShown) {
   const std::int64_t now = 1000 * kS;
   Observed o;

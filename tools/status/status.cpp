@@ -49,14 +49,14 @@ std::string service_of(const std::string& source) {
   return at == std::string::npos ? source : source.substr(0, at);
 }
 
-// The launcher's and the process's own word on one service, combined.
 // What a service up and reporting holds the vehicle for ("restarted,
-// waiting for reset"): the operator's next step, so it goes in the state.
+// waiting for reset"): the operator's next step, shown under its row.
 void add_holding(ServiceRow& row, const Heard<msg::ServiceStatus>* own, bool fresh) {
   if (row.verdict != Verdict::Up || own == nullptr || !fresh || own->msg.holding.empty()) return;
-  row.state += "; holds the vehicle: " + own->msg.holding.str();
+  row.holding = own->msg.holding.str();
 }
 
+// The launcher's and the process's own word on one service, combined.
 ServiceRow judge(const std::string& name, const std::string& host, const Observed& heard,
                  const msg::ChildStatus* child, const launcher::ServiceSpec* spec, const Settings& settings,
                  std::int64_t now_ns, std::int64_t now_wall_ns) {
@@ -291,6 +291,7 @@ std::string render(const Report& r, bool color) {
                     s.state.substr(0, 40).c_str(), pid.c_str(), duration(s.up_s).c_str(), restarts.c_str(),
                     s.vendor.empty() ? "-" : s.vendor.c_str(), s.loop.c_str());
       if (!s.expected) out += "    (not in the deployment)\n";
+      if (!s.holding.empty()) out += format("    %sholds the vehicle: %s%s\n", yellow, s.holding.c_str(), off);
     }
     for (const auto& d : h.diagnostics) out += "  " + d + "\n";
   }

@@ -59,6 +59,7 @@ struct ServiceRow {
   std::string vendor;
   std::string loop;      // "RT 80, p99 41 us, 0 overruns of 12100" for a service with LoopStats
   bool expected = true;  // in the deployment (or no deployment given)
+  std::string holding;   // what it holds the vehicle for (ServiceStatus.holding), "" nothing
 };
 
 struct HostReport {
