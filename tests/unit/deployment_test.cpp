@@ -160,5 +160,39 @@ TEST(Deployment, CommandLineIsWhatTheLauncherAndSystemdRun) {
   EXPECT_EQ(argv[6], "--quiet");
 }
 
+// Issue 11 item 4: who drives and may release a stop is the deployment's.
+TEST(Deployment, OperatorsAreEveryTeleopUnlessNamed) {
+  testing::TempDir dir;
+  const std::string services =
+      "  planner: {host: a}\n  teleop: {host: a}\n  pad: {executable: teleop, host: b}\n";
+  const auto d = load(dir, kTwo, services);
+  EXPECT_EQ(d.operators, (std::vector<std::string>{"teleop@a", "pad@b"}));
+  EXPECT_EQ(d.operators_env(), "teleop@a,pad@b");
+  const auto named = load(dir, kTwo, services, "operators: [pad, bridge@tablet]\n");
+  EXPECT_EQ(named.operators_env(), "pad@b,bridge@tablet");
+  EXPECT_NE(error_of(dir, kTwo, services, "operators: [nobody]\n").find("operators: no service named 'nobody'"),
+            std::string::npos);
+  EXPECT_NE(error_of(dir, kTwo, services, "operators: []\n").find("name at least one operator"), std::string::npos);
+}
+
+// Issue 11 item 6: how the host is stopped, and what is stopped last.
+TEST(Deployment, ShutdownSettingsAndTheVehicleInterface) {
+  testing::TempDir dir;
+  const auto d = load(dir, "  local: {}\n", "  sim: {host: local}\n  planner: {host: local}\n");
+  EXPECT_TRUE(d.shutdown.estop);
+  EXPECT_EQ(d.shutdown.rest_timeout_ms, 5000);
+  EXPECT_TRUE(d.service("sim")->vehicle_interface);
+  EXPECT_FALSE(d.service("planner")->vehicle_interface);
+  const auto e = load(dir, "  local: {}\n", "  sim: {host: local, vehicle_interface: false}\n",
+                      "shutdown: {estop: false, rest_timeout_ms: 800, rest_speed_radps: 0.05}\n");
+  EXPECT_FALSE(e.shutdown.estop);
+  EXPECT_EQ(e.shutdown.rest_timeout_ms, 800);
+  EXPECT_DOUBLE_EQ(e.shutdown.rest_speed_radps, 0.05);
+  EXPECT_FALSE(e.service("sim")->vehicle_interface);
+  EXPECT_NE(error_of(dir, "  local: {}\n", "  sim: {host: local}\n", "shutdown: {rest_timeout_ms: 100000}\n")
+                .find("shutdown.rest_timeout_ms"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace chassis::launcher

@@ -54,7 +54,8 @@ TEST(SystemdUnits, TheRtServiceRunsFifoWithItsLimitsAndTheLoopPriorityInItsEnvir
   for (const char* line :
        {"Type=notify", "CPUSchedulingPolicy=fifo", "CPUSchedulingPriority=1", "LimitRTPRIO=80", "LimitMEMLOCK=infinity",
         "Environment=CHASSIS_RT_PRIORITY=80", "Environment=CHASSIS_HOST=controller",
-        "Environment=CHASSIS_DDS_CONFIG_DIR=/etc/chassis/three-hosts/dds/controller", "Restart=on-failure",
+        "Environment=CHASSIS_DDS_CONFIG_DIR=/etc/chassis/three-hosts/dds/controller",
+        "Environment=CHASSIS_OPERATORS=teleop@planning", "Restart=on-failure",
         "RestartSec=500ms", "StartLimitBurst=4", "PartOf=chassis-three-hosts-controller.target",
         "WantedBy=chassis-three-hosts-controller.target", "OnFailure=chassis-three-hosts-controller-stop.service"}) {
     EXPECT_TRUE(has_line(pid, line)) << line << "\n" << pid.text;

@@ -89,6 +89,12 @@ Deployment load_deployment(const std::filesystem::path& file, const std::filesys
   if (auto c = root.child("clock")) {
     d.max_clock_offset_ms = c->get_or<double>("max_offset_ms", d.max_clock_offset_ms, config::positive);
   }
+  if (auto sd = root.child("shutdown")) {
+    d.shutdown.estop = sd->get_or<bool>("estop", d.shutdown.estop);
+    d.shutdown.rest_timeout_ms = sd->get_or<int>("rest_timeout_ms", d.shutdown.rest_timeout_ms, config::in_range(0, 60000));
+    d.shutdown.rest_speed_radps =
+        sd->get_or<double>("rest_speed_radps", d.shutdown.rest_speed_radps, config::in_range(0.001, 10.0));
+  }
 
   const auto hosts = root.at("hosts");
   const auto host_entries = hosts.entries();
@@ -186,12 +192,38 @@ Deployment load_deployment(const std::filesystem::path& file, const std::filesys
     spec.ready_timeout_ms = s.get_or<int>("ready_timeout_ms", default_ready, config::positive);
     spec.stop_timeout_ms = s.get_or<int>("stop_timeout_ms", default_stop, config::positive);
     spec.required = s.get_or<bool>("required", true);
+    const auto stem = spec.executable.stem().string();
+    spec.vehicle_interface = s.get_or<bool>("vehicle_interface", stem == "sim" || stem == "can_gateway");
     spec.depends_on = s.get_or<std::vector<std::string>>("depends_on", {});
     if (auto e = s.child("env")) {
       for (const auto& [k, v] : e->entries()) spec.env[k] = v.as<std::string>();
     }
     nodes.emplace(name, s);
     specs.push_back(std::move(spec));
+  }
+  // Who drives and may release a stop: services of this deployment by name,
+  // or "<service>@<host>" for a console it does not launch.
+  if (auto ops = root.child("operators")) {
+    for (const auto& item : ops->items()) {
+      const auto entry = item.as<std::string>();
+      const auto at = entry.find('@');
+      if (at != std::string::npos) {
+        check_name(item, entry.substr(0, at), "operator service", kMaxSourceName);
+        check_name(item, entry.substr(at + 1), "operator host", kMaxHostName);
+        d.operators.push_back(entry);
+        continue;
+      }
+      auto it = std::find_if(specs.begin(), specs.end(), [&](const ServiceSpec& x) { return x.name == entry; });
+      if (it == specs.end()) {
+        item.fail("operators: no service named '" + entry + "' (name one of the services, or write <service>@<host>)");
+      }
+      d.operators.push_back(it->name + "@" + it->host);
+    }
+    if (d.operators.empty()) ops->fail("operators: name at least one operator console (by default every teleop)");
+  } else {
+    for (const auto& spec : specs) {
+      if (spec.executable.stem() == "teleop") d.operators.push_back(spec.name + "@" + spec.host);
+    }
   }
   root.check_all_used();
 
@@ -243,6 +275,12 @@ Deployment load_deployment(const std::filesystem::path& file, const std::filesys
   };
   for (const auto& s : specs) visit(s);
   return d;
+}
+
+std::string Deployment::operators_env() const {
+  std::string s;
+  for (const auto& o : operators) s += (s.empty() ? "" : ",") + o;
+  return s;
 }
 
 std::vector<std::string> command_line(const ServiceSpec& s) {

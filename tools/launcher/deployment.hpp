@@ -46,6 +46,10 @@ struct ServiceSpec {
   int ready_timeout_ms = 15000;
   int stop_timeout_ms = 3000;        // SIGTERM, then SIGKILL after this
   bool required = true;              // giving up on it stops the whole host
+  // The vehicle interface (sim, can_gateway): stopped last, after the
+  // vehicle has come to rest and the operator side is down. Default: by
+  // its executable.
+  bool vehicle_interface = false;
   std::vector<std::string> depends_on;
   std::map<std::string, std::string> env;
   std::string config_line;           // "file:line" of its entry, for messages
@@ -58,6 +62,14 @@ struct HostSpec {
   DdsSettings dds;                    // over the deployment's, under each service's
 };
 
+// How a launcher stops its host (docs/safety.md, "Controlled shutdown"):
+// e-stop, wait for rest (bounded), the operator side, the vehicle interface.
+struct ShutdownSpec {
+  bool estop = true;
+  int rest_timeout_ms = 5000;       // longest wait for rest before stopping anyway
+  double rest_speed_radps = 0.1;    // every measured wheel slower than this: at rest (2 cm/s at the rim)
+};
+
 struct Deployment {
   std::string name;
   std::filesystem::path file;
@@ -65,6 +77,13 @@ struct Deployment {
   double max_clock_offset_ms = 5.0;   // clock.max_offset_ms: beyond it a launcher warns (docs/deployment.md)
   std::vector<HostSpec> hosts;
   std::vector<ServiceSpec> services;  // in start order (dependencies first)
+  // The operator consoles: who drives and who may release a stop
+  // (`operators:`, default every teleop service), as "<service>@<host>".
+  std::vector<std::string> operators;
+  ShutdownSpec shutdown;
+
+  // CHASSIS_OPERATORS for every service: the operators, comma-separated.
+  [[nodiscard]] std::string operators_env() const;
 
   [[nodiscard]] std::vector<const ServiceSpec*> services_on(const std::string& host) const;
   [[nodiscard]] const HostSpec* host(const std::string& name) const;

@@ -17,6 +17,7 @@
 #include <stdexcept>
 
 #include "chassis/core/clock.hpp"
+#include "chassis/service/estop.hpp"
 #include "chassis/service/topics.hpp"
 
 extern char** environ;
@@ -104,6 +105,14 @@ Supervisor::Supervisor(const Deployment& deployment, const HostSpec& host, Super
         std::lock_guard lock(clock_mutex_);
         clocks_.add(m.host.str(), m.header.stamp_ns, info.receive_stamp_ns, clock::monotonic_ns());
       });
+  estop_ = std::make_unique<service::EStopSwitch>(*participant_);
+  wheels_ = topics::reader(*participant_, topics::wheel_state, [this](const msg::WheelState& w, const dds::SampleInfo&) {
+    double fastest = 0;
+    for (double v : w.speed_radps) fastest = std::max(fastest, std::isfinite(v) ? std::abs(v) : 1e9);
+    std::lock_guard lock(wheels_mutex_);
+    wheels_max_radps_ = fastest;
+    wheels_rx_ns_ = clock::monotonic_ns();
+  });
 }
 
 Supervisor::~Supervisor() {
@@ -156,6 +165,8 @@ bool Supervisor::spawn(Child& c) {
   if (!options_.dds_config_dir.empty()) env["CHASSIS_DDS_CONFIG_DIR"] = options_.dds_config_dir.string();
   env["CHASSIS_HOST"] = host_.name;
   if (s.priority > 0) env["CHASSIS_RT_PRIORITY"] = std::to_string(s.priority);
+  if (!deployment_.operators.empty()) env["CHASSIS_OPERATORS"] = deployment_.operators_env();
+  env["CHASSIS_RESTARTS"] = std::to_string(c.restarts);  // a restarted controller says so
   for (const auto& [k, v] : s.env) env[k] = v;
 
   int fds[2];
@@ -404,7 +415,13 @@ void Supervisor::pump(std::chrono::milliseconds timeout) {
       signalfd_siginfo si{};
       while (read(signal_fd_, &si, sizeof si) == sizeof si) {
         if (si.ssi_signo == SIGINT || si.ssi_signo == SIGTERM) {
-          if (!stopping_) say("received %s: stopping", si.ssi_signo == SIGINT ? "SIGINT" : "SIGTERM");
+          const char* name = si.ssi_signo == SIGINT ? "SIGINT" : "SIGTERM";
+          if (!stopping_) {
+            say("received %s: stopping", name);
+          } else if (!hurry_) {
+            say("received %s again: stopping without waiting for rest", name);
+            hurry_ = true;
+          }
           stopping_ = true;
         }
       }
@@ -458,24 +475,81 @@ bool Supervisor::wait_ready(Child& c) {
 void Supervisor::shutdown() {
   stopping_ = true;
   publish_status();
+  bring_to_rest();
+  // The operator side first (reverse start order: consumers before their
+  // producers), so nothing commands the vehicle while its interface is
+  // still up; the vehicle interface last, so the drives are held at rest
+  // until nothing else runs.
+  stop_children(false);
+  stop_children(true);
+  // This host's services are down; whatever runs on other hosts holds its
+  // own latches (a controller whose targets went away stays stopped until a
+  // reset), so the e-stop is not left engaged in their monitors for good.
+  if (estop_ && estop_->engaged()) estop_->release();
+}
+
+void Supervisor::bring_to_rest() {
+  bool any = false;
+  for (const auto& c : children_) any = any || c.pid > 0;
+  if (!any || !deployment_.shutdown.estop || !estop_) return;
+  const auto& sd = deployment_.shutdown;
+  estop_->engage("chassis-launch@" + host_.name + " stopping the host");
+  say("e-stop engaged; waiting for the vehicle to come to rest (at most %d ms)", sd.rest_timeout_ms);
+  const std::int64_t engaged = clock::monotonic_ns();
+  const std::int64_t deadline = engaged + static_cast<std::int64_t>(sd.rest_timeout_ms) * 1'000'000;
+  // Rest: the wheels measured below rest_speed_radps after the e-stop, for
+  // 200 ms; or no wheel state at all for 500 ms (no vehicle interface runs).
+  std::int64_t still_since = 0;
+  while (!hurry_) {
+    const std::int64_t now = clock::monotonic_ns();
+    double fastest = 0;
+    std::int64_t rx = 0;
+    {
+      std::lock_guard lock(wheels_mutex_);
+      fastest = wheels_max_radps_;
+      rx = wheels_rx_ns_;
+    }
+    if (now - std::max(rx, engaged) > 500'000'000) {
+      say("no wheel state on the bus: nothing to wait for");
+      return;
+    }
+    if (rx > engaged && fastest < sd.rest_speed_radps) {
+      if (still_since == 0) still_since = now;
+      if (now - still_since >= 200'000'000) {
+        say("the vehicle is at rest (%.0f ms after the e-stop)", static_cast<double>(now - engaged) * 1e-6);
+        return;
+      }
+    } else {
+      still_since = 0;
+    }
+    if (now >= deadline) {
+      say("WARNING: the vehicle is not at rest after %d ms (fastest wheel %.2f rad/s): stopping anyway",
+          sd.rest_timeout_ms, fastest);
+      return;
+    }
+    pump(std::chrono::milliseconds(20));
+  }
+}
+
+void Supervisor::stop_children(bool vehicle_interface) {
   int timeout_ms = 0;
-  // Reverse start order: consumers go before their producers.
   for (auto it = children_.rbegin(); it != children_.rend(); ++it) {
-    if (it->pid > 0) {
+    if (it->pid > 0 && it->spec->vehicle_interface == vehicle_interface) {
       kill(-it->pid, SIGTERM);
       timeout_ms = std::max(timeout_ms, it->spec->stop_timeout_ms);
     }
   }
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+  if (timeout_ms == 0) return;
   auto running = [&] {
     for (const auto& c : children_) {
-      if (c.pid > 0) return true;
+      if (c.pid > 0 && c.spec->vehicle_interface == vehicle_interface) return true;
     }
     return false;
   };
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
   while (running() && std::chrono::steady_clock::now() < deadline) pump(std::chrono::milliseconds(20));
   for (auto& c : children_) {
-    if (c.pid > 0) {
+    if (c.pid > 0 && c.spec->vehicle_interface == vehicle_interface) {
       say("%s did not stop within %d ms: SIGKILL", c.spec->name.c_str(), c.spec->stop_timeout_ms);
       kill(-c.pid, SIGKILL);
     }

@@ -1,5 +1,8 @@
 // Starts one host's services, keeps their logs, restarts them per policy and
-// shuts every one of them down on SIGINT/SIGTERM.
+// shuts every one of them down on SIGINT/SIGTERM, or when a service whose
+// end ends the host ends (restart: never, --exit-with, a required one that
+// gave up) — in a controlled order: e-stop, wait for the vehicle to come to
+// rest (bounded), the operator side, the vehicle interface last.
 #pragma once
 
 #include <sys/types.h>
@@ -17,6 +20,10 @@
 #include "chassis/msg/types.hpp"
 #include "clock_offset.hpp"
 #include "deployment.hpp"
+
+namespace chassis::service {
+class EStopSwitch;
+}
 
 namespace chassis::launcher {
 
@@ -73,6 +80,10 @@ class Supervisor {
   void flush_line(Child& c, const std::string& line);
   bool wait_ready(Child& c);
   void shutdown();
+  // Shutdown's steps: the e-stop and the bounded wait for rest; SIGTERM to a
+  // group of children and the wait for them (SIGKILL after their timeout).
+  void bring_to_rest();
+  void stop_children(bool vehicle_interface);
   void say(const char* fmt, ...) __attribute__((format(printf, 2, 3)));
   Child* find(pid_t pid);
   void publish_status();   // LauncherStatus now
@@ -86,6 +97,7 @@ class Supervisor {
   int signal_fd_ = -1;
   int epoll_fd_ = -1;
   bool stopping_ = false;
+  bool hurry_ = false;  // a second SIGINT/SIGTERM while stopping: no more waiting for rest
   int result_ = 0;
   std::FILE* own_log_ = nullptr;
 
@@ -98,6 +110,12 @@ class Supervisor {
   std::mutex clock_mutex_;
   ClockOffsetEstimator clocks_;
   dds::Reader<msg::LauncherStatus> peers_;
+  // Controlled shutdown: this launcher's e-stop, and the wheels' measured speeds.
+  std::unique_ptr<service::EStopSwitch> estop_;
+  std::mutex wheels_mutex_;
+  double wheels_max_radps_ = 0;          // of the latest WheelState
+  std::int64_t wheels_rx_ns_ = 0;        // CLOCK_MONOTONIC when it arrived, 0 never
+  dds::Reader<msg::WheelState> wheels_;
   std::map<std::string, bool> clock_flagged_;  // host -> currently reported as off
   std::chrono::steady_clock::time_point next_status_{};
   std::chrono::steady_clock::time_point next_clock_check_{};

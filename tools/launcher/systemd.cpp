@@ -51,6 +51,7 @@ std::map<std::string, std::string> environment(const Deployment& d, const HostSp
   if (!o.dds_config_dir.empty()) env["CHASSIS_DDS_CONFIG_DIR"] = o.dds_config_dir.string();
   env["CHASSIS_HOST"] = host.name;
   if (s.priority > 0) env["CHASSIS_RT_PRIORITY"] = std::to_string(s.priority);
+  if (!d.operators.empty()) env["CHASSIS_OPERATORS"] = d.operators_env();
   for (const auto& [k, v] : s.env) {
     if (!valid_env_name(k)) throw std::runtime_error(s.config_line + ": env: '" + k + "' is not a variable name systemd accepts");
     env[k] = v;
