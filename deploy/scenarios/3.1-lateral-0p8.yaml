@@ -7,7 +7,8 @@
 # feedback in MODE_OMNI, so what is measured is the controller's tracking.
 name: "3.1 straight line, vy = 0.8 m/s"
 steps:
-  - {at_s: 0, mode: idle}                              # settle
+  - {at_s: 0, mode: idle, deadman: false, reset: true}   # reset: the controller starts latched
+  - {at_s: 0.5, mode: idle, deadman: false}               # settle
   - {at_s: 1, mode: omni, vx_mps: 0, vy_mps: 0.8, wz_radps: 0}
   - {at_s: 31, mode: idle}                             # comfortable stop
 end_s: 35

@@ -12,7 +12,8 @@ parameters:
   ramp_s: 120          # 0.016 m/s^2: slow enough to be steady at every speed
   radius_m: 3.0
 steps:
-  - {at_s: 0, mode: idle}
+  - {at_s: 0, mode: idle, deadman: false, reset: true}   # reset: the controller starts latched
+  - {at_s: 0.5, mode: idle, deadman: false}           
   - at_s: 1
     mode: omni
     vx_mps: "v0_mps + (v1_mps - v0_mps) * t / ramp_s"

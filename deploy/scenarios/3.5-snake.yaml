@@ -3,7 +3,8 @@
 # snake_3_5_crab holds it instead), about 38 m, with odometry feedback.
 name: "3.5 snake"
 steps:
-  - {at_s: 0, mode: idle}
+  - {at_s: 0, mode: idle, deadman: false, reset: true}   # reset: the controller starts latched
+  - {at_s: 0.5, mode: idle, deadman: false}           
   - {at_s: 1, mode: path, path: snake_3_5}   # about 42 s
   - {at_s: 55, mode: idle}
 end_s: 57

@@ -3,7 +3,8 @@ name: "3.2 short"
 parameters:
   T_s: 0.02
 steps:
-  - {at_s: 0, mode: idle}
+  - {at_s: 0, mode: idle, deadman: false, reset: true}   # reset: the controller starts latched
+  - {at_s: 0.5, mode: idle, deadman: false}           
   - at_s: 1
     mode: omni
     vx_mps: 0.5
