@@ -63,6 +63,7 @@ class CanClosedLoop : public ::testing::Test {
     if (IsSkipped() || HasFailure()) return;
     iso_ = testing::isolate_dds();
     env_ = iso_.env();
+    env_["CHASSIS_OPERATORS"] = "can_closed_loop_test";  // this test is the operator console
     sim_ = start("sim", "deploy/sim/sim_can.yaml", "sim ready");
     if (HasFailure()) return;
     // The gateway's start-up needs the drives on the bus: it reports ready
@@ -260,6 +261,15 @@ TEST_F(CanClosedLoop, WheelStateFollowsTheSetpoint) {
   controller_process_ = start_with("fuzzy_pid", fuzzy_pid_config(dir_), "fuzzy_pid ready");
   ASSERT_FALSE(HasFailure());
   hold(0, 0, 0, 1500ms);  // at rest first: the gateway's restart interlock opens on a zero command
+  // fuzzy_pid comes up latched: the operator's reset, with the setpoints at stop.
+  msg::OperatorInput press{};
+  press.reset = true;
+  operator_.write(press);
+  hold(0, 0, 0, 200ms);
+  press.reset = false;
+  operator_.write(press);
+  ASSERT_TRUE(controller_process_->wait_for_output("latched stop is released", 5s)) << controller_process_->output();
+  hold(0, 0, 0, 500ms);
 
   // Straight ahead at 0.5 m/s: every wheel at 0.5 / R = 2.22 rad/s (eq. 2).
   hold(0.5, 0, 0, 5000ms);

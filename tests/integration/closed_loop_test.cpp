@@ -72,6 +72,20 @@ TEST_P(ClosedLoop, StepOfPoint8MetresPerSecondIsReachedAndHeld) {
   });
   auto setpoints = topics::writer(p, topics::body_setpoint);
 
+  // fuzzy_pid comes up latched: the operator's reset first, with the
+  // setpoints saying stop (as a planner's do under the e-stop).
+  o.name = "teleop@test";
+  dds::Participant console(o);
+  auto operator_input = topics::writer(console, topics::operator_input);
+  msg::BodySetpoint stop{};
+  for (int i = 0; i < 100 && !pid_->wait_for_output("latched stop is released", 20ms); ++i) {
+    setpoints.write(stop);
+    msg::OperatorInput in{};
+    in.reset = i % 20 < 10;  // a press every 0.4 s until the controller has released
+    operator_input.write(in);
+  }
+  ASSERT_TRUE(pid_->wait_for_output("latched stop is released", 1s)) << pid_->output();
+
   // As a planner would: a setpoint stream at 50 Hz; the step is the first.
   msg::BodySetpoint sp{};
   sp.enable = true;

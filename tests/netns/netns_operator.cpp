@@ -47,7 +47,9 @@ int main(int argc, char** argv) {
     std::perror(argv[1]);
     return 66;
   }
-  cs::dds::Participant p(cs::dds::ParticipantOptions::from_environment("operator@" + cs::service::host_name()));
+  // It stands in for the deployment's teleop (skipped), so it is the
+  // operator console the services admit (CHASSIS_OPERATORS).
+  cs::dds::Participant p(cs::dds::ParticipantOptions::from_environment("teleop@" + cs::service::host_name()));
   auto writer = cs::topics::writer(p, cs::topics::operator_input);
 
   cs::msg::OperatorInput in{};

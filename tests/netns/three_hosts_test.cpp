@@ -309,6 +309,10 @@ TEST_F(ThreeHosts, LinkCutStopsTheVehicleAndOnlyAResetResumesAKilledServiceResta
   Operator op(*net_, dir_.path() + "/operator.fifo", env_on("planning"));
   ASSERT_TRUE(op.process().wait_for_output("operator ready", 20s)) << op.process().output();
 
+  // The operator's reset first: the controller came up latched.
+  op.command("release");
+  op.command("reset");
+  std::this_thread::sleep_for(1s);
   // Driving at 0.8 m/s.
   op.command("drive 0.8 0 0");
   std::this_thread::sleep_for(6s);
