@@ -65,6 +65,10 @@ add_dependencies(stack_safety_test sim distributor fuzzy_pid planner teleop)
 # Who may release an e-stop, over real participants of both vendors.
 chassis_test(estop_authority_test SOURCES estop_authority_test.cpp LIBS chassis::service chassis::test_support
              LABELS integration)
+# Issue 11's findings through the whole stack: the CI subset of tools/faults.
+chassis_test(fault_injection_test SOURCES fault_injection_test.cpp LIBS chassis_faults chassis::test_support
+             LABELS integration TIMEOUT 900 RUN_SERIAL)
+add_dependencies(fault_injection_test chassis-launch sim distributor fuzzy_pid planner teleop)
 
 # Deployment: every shipped file checks on every host; health reports,
 # chassis-status and clock offsets on one machine (tests/netns: several).
