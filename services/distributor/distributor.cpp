@@ -3,14 +3,11 @@
 #include <cmath>
 #include <cstdio>
 
+#include "chassis/core/format.hpp"
+
 namespace chassis::distributor {
 namespace {
 
-std::string fmt(const char* f, double a, double b = 0) {
-  char buf[160];
-  std::snprintf(buf, sizeof buf, f, a, b);
-  return buf;
-}
 
 }  // namespace
 
@@ -49,7 +46,7 @@ std::optional<msg::WheelTargets> Distributor::distribute(const msg::BodySetpoint
   msg::WheelTargets t{};
   t.enable = sp.enable;
   const kinematics::BodyTwist q{sp.vx_mps, sp.vy_mps, sp.wz_radps};
-  // Desaturation (design §4): one factor for all wheels keeps the direction.
+  // Desaturation (docs/architecture.md §6): one factor for all wheels keeps the direction.
   const auto d = kinematics::desaturate(kinematics_.wheel_speeds(q), limits_.max_wheel_speed_radps);
   const auto accel_w = kinematics_.wheel_speeds({sp.ax_mps2, sp.ay_mps2, sp.awz_radps2});
   for (int i = 0; i < kinematics::kWheelCount; ++i) {
@@ -87,7 +84,7 @@ std::optional<msg::Odometry> Distributor::odometry(const msg::WheelState& ws, Re
                                        0.5 * (twist.wz_radps + last_twist_.wz_radps)};
       pose_ = kinematics::integrate_pose(pose_, mean, dt);
     } else if (why != nullptr && dt > limits_.max_odometry_gap_s) {
-      *why = {"wheel_state.gap", fmt("%.3f s without WheelState: odometry restarted its interval", dt)};
+      *why = {"wheel_state.gap", format("%.3f s without WheelState: odometry restarted its interval", dt)};
     }
   }
   last_stamp_ns_ = stamp;

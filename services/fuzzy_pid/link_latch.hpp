@@ -1,5 +1,5 @@
-// The stops that only an operator's reset releases (docs/safety.md:
-// recovery only on an explicit reset), in fuzzy_pid's loop:
+// The stops that only an operator's reset releases (docs/safety.md,
+// docs/architecture.md §5: recovery only on an explicit reset), in fuzzy_pid's loop:
 //
 // - at start: a started or restarted controller does not move the vehicle
 //   by itself, whatever targets are waiting — zero command and its e-stop

@@ -5,7 +5,7 @@ target_link_libraries(chassis_faults
   PUBLIC chassis::options
   PRIVATE chassis::dds chassis::service chassis::config chassis::core Threads::Threads)
 
-chassis_executable(chassis-faults SOURCES main.cpp LIBS chassis_faults)
+chassis_executable(chassis-faults SOURCES main.cpp LIBS chassis_faults chassis::cli chassis::core)
 target_compile_definitions(chassis-faults PRIVATE CHASSIS_BIN_DIR="${PROJECT_BINARY_DIR}/bin"
                                                   CHASSIS_DEPLOY_DIR="${CHASSIS_DEPLOY_DIR}")
 # It runs the whole stack: build it all with it.

@@ -4,14 +4,14 @@
 // NaN, infinite, huge and opposite values, a stranger's reset, and Ctrl-C to
 // the launcher, on both DDS vendors; a table of time to rest, peak speed
 // after the fault and motion without a reset, judged against the bounds.
-#include <CLI/CLI.hpp>
-
 #include <chrono>
 #include <cstdio>
 #include <ctime>
 #include <fstream>
 
 #include "cell.hpp"
+#include "chassis/cli/cli.hpp"
+#include "chassis/core/exit_code.hpp"
 
 #ifndef CHASSIS_BIN_DIR
 #error "CHASSIS_BIN_DIR must be defined by the build"
@@ -68,7 +68,8 @@ const char* kHeader =
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"chassis-faults: the fault-injection matrix on the simulated stack (docs/fault_injection.md)"};
+  chassis::cli::App app("chassis-faults", "the fault-injection matrix on the simulated stack (docs/fault_injection.md)",
+                        "Exit status: 0 every cell within its bounds, 1 a cell failed, 64 usage.");
   std::vector<std::string> vendors{"cyclonedds", "fastdds"};
   std::vector<std::string> targets{"teleop", "planner", "distributor", "fuzzy_pid", "sim"};
   std::vector<std::string> faults{"kill", "stop", "stop-cont", "restart"};
@@ -80,30 +81,30 @@ int main(int argc, char** argv) {
   int repeat = 1;
   std::uint32_t domain = 0;
   if (const char* d = std::getenv("CHASSIS_DDS_DOMAIN"); d != nullptr && *d != '\0') domain = std::stoul(d);
-  app.add_option("--vendor", vendors, "DDS vendors")->check(CLI::IsMember({"cyclonedds", "fastdds"}))->delimiter(',');
+  app.add_option("--vendor", vendors, "DDS vendors")->check(chassis::cli::one_of({"cyclonedds", "fastdds"}))->delimiter(',');
   app.add_option("--target", targets, "services hit by signals")
-      ->check(CLI::IsMember({"teleop", "planner", "distributor", "fuzzy_pid", "sim"}))
+      ->check(chassis::cli::one_of({"teleop", "planner", "distributor", "fuzzy_pid", "sim"}))
       ->delimiter(',');
-  app.add_option("--fault", faults, "signals")->check(CLI::IsMember({"kill", "stop", "stop-cont", "restart"}))->delimiter(',');
+  app.add_option("--fault", faults, "signals")->check(chassis::cli::one_of({"kill", "stop", "stop-cont", "restart"}))->delimiter(',');
   app.add_option("--topic", topics, "topics of the second publisher")
-      ->check(CLI::IsMember({"operator_input", "body_setpoint", "wheel_targets", "motor_commands"}))
+      ->check(chassis::cli::one_of({"operator_input", "body_setpoint", "wheel_targets", "motor_commands"}))
       ->delimiter(',');
   app.add_option("--value", values, "what the second publisher sends")
-      ->check(CLI::IsMember({"valid", "nan", "inf", "huge", "opposite", "disable"}))
+      ->check(chassis::cli::one_of({"valid", "nan", "inf", "huge", "opposite", "disable"}))
       ->delimiter(',');
   app.add_option("--part", parts, "which parts of the matrix")
-      ->check(CLI::IsMember({"signal", "rogue", "release", "shutdown"}))
+      ->check(chassis::cli::one_of({"signal", "rogue", "release", "shutdown"}))
       ->delimiter(',');
-  app.add_option("--repeat", repeat, "runs of each cell")->check(CLI::Range(1, 20));
+  app.add_option("--repeat", repeat, "runs of each cell")->check(chassis::cli::in_range(1, 20));
   app.add_option("--out", out, "where each cell's logs and the report go (default out/faults/<date-time>)");
-  app.add_option("--domain", domain, "DDS domain (default: CHASSIS_DDS_DOMAIN or 0)")->check(CLI::Range(0, 232));
+  app.add_option("--domain", domain, "DDS domain (default: CHASSIS_DDS_DOMAIN or 0)")->check(chassis::cli::in_range(0, 232));
   app.add_option("--bin-dir", bin_dir, "where chassis-launch and the services are (default: this build's)")
       ->check(CLI::ExistingDirectory);
   app.add_option("--deploy-dir", deploy_dir, "the deploy/ whose configuration runs and sets the bounds")
       ->check(CLI::ExistingDirectory);
   app.add_flag("--record", record, "run the recorder too (an MCAP file per cell)");
   app.add_flag("--list", list, "print the cells and exit");
-  CLI11_PARSE(app, argc, argv);
+  if (auto code = app.parse_command_line(argc, argv)) return *code;
 
   auto has = [](const std::vector<std::string>& v, const char* s) { return std::find(v.begin(), v.end(), s) != v.end(); };
   std::vector<cf::Cell> cells;
@@ -150,7 +151,7 @@ int main(int argc, char** argv) {
   }
   if (list) {
     for (const auto& c : cells) std::printf("%s\n", c.name().c_str());
-    return 0;
+    return chassis::exit_code::kOk;
   }
   if (out.empty()) out = "out/faults/" + stamp();
   const fs::path out_dir = fs::absolute(out);
@@ -193,5 +194,5 @@ int main(int argc, char** argv) {
   }
   std::printf("\n%s\n%d of %zu cells failed; report: %s\n", table.c_str(), failed, cells.size(),
               (out_dir / "report.md").c_str());
-  return failed == 0 ? 0 : 1;
+  return failed == 0 ? chassis::exit_code::kOk : chassis::exit_code::kFailure;
 }

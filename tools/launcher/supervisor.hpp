@@ -98,7 +98,7 @@ class Supervisor {
   int epoll_fd_ = -1;
   bool stopping_ = false;
   bool hurry_ = false;  // a second SIGINT/SIGTERM while stopping: no more waiting for rest
-  int result_ = 0;
+  int result_ = 0;  // chassis::exit_code: kOk, or kFailure once a service failed
   std::FILE* own_log_ = nullptr;
 
   // Health on DDS, created after the signal mask is in place so that no

@@ -1,4 +1,4 @@
-// The latched e-stop every service obeys (docs/safety.md). Any process may
+// The latched e-stop every service obeys (docs/safety.md, docs/architecture.md §5). Any process may
 // engage it; it holds while the latest sample of any source says engaged,
 // and a late-joining process learns the current state (transient-local).
 //
