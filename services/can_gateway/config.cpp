@@ -23,6 +23,8 @@ GatewayConfig load_config(const config::Node& root,
   c.sync_period_ns = ms_to_ns(root.get_or<double>("sync_period_ms", 1000.0 / c.rate_hz, config::non_negative));
   c.command_timeout_ns = ms_to_ns(root.get_or<double>("command_timeout_ms", 100, config::positive));
   c.rearm_speed_radps = root.get_or<double>("rearm_speed_radps", 0.05, config::non_negative);
+  c.latch_at_start = root.get_or<bool>("latch_at_start", true);
+  if (auto v = root.find<std::string>("vehicle")) c.vehicle_file = resolve(*v).string();
   c.priority = root.get_or<int>("priority", 0, config::in_range(0, 99));
   if (auto m = root.child("master_heartbeat")) {
     c.master_node = m->get<canopen::NodeId>("node_id", config::in_range<canopen::NodeId>(1, canopen::kMaxNodeId));

@@ -22,6 +22,11 @@ struct GatewayConfig {
   std::int64_t sync_period_ns = 10'000'000;  // 0: no SYNC
   std::int64_t command_timeout_ns = 100'000'000;
   double rearm_speed_radps = 0.05;   // after a stop, a command this small (or smaller) re-arms
+  // Started (or restarted), the drives follow no command until an operator's
+  // reset received after start-up (docs/safety.md); the e-stop holds till then.
+  bool latch_at_start = false;  // the service reads latch_at_start, default true
+  // The vehicle file whose ranges bound MotorCommands (the door rule); "" = none.
+  std::string vehicle_file;
   // Our own heartbeat (CiA 301 NMT master heartbeat): node id and period; 0 = none.
   canopen::NodeId master_node = 0;
   std::int64_t master_heartbeat_ns = 0;

@@ -59,6 +59,17 @@ void Narrator::narrate(const Event& e, Outputs& out) const {
                 std::string(canopen::to_string(e.failure)));
       break;
     case EventKind::BusOff: fault(DiagnosticLevel::Error, "can.bus_off"); break;
+    case EventKind::StartLatched:
+      out.estop(true, "can_gateway started: waiting for an operator reset");
+      out.start_latch(true);
+      say(DiagnosticLevel::Warn, "latch.start", "started: the drives follow no command until an operator's reset");
+      break;
+    case EventKind::StartReleased:
+      out.estop(false, "");
+      out.start_latch(false);
+      say(DiagnosticLevel::Info, "latch.released",
+          "operator reset: the drives follow commands once a zero command arrives");
+      break;
     case EventKind::ResetNothing:
       say(DiagnosticLevel::Info, "reset", "reset requested; nothing to reset (" + std::string(to_string(e.state)) + ")");
       break;

@@ -46,6 +46,8 @@ enum class EventKind : std::uint8_t {
   DriveFailed,          // link, failure: its drive failed while running; text: why (a fault)
   BusOff,               // frame: the error frame (a fault)
   ResetNothing,         // a reset while nothing was latched; state
+  StartLatched,         // started up: holding the drives until an operator's reset (the e-stop engaged)
+  StartReleased,        // the operator's reset after start-up: the e-stop is released
   ResetRefusedBusOff,
   ResetRequested,       // count: bit i set for each drive i that recovers
   ResetFailed,          // text: the drives that failed again (a fault)
@@ -104,6 +106,8 @@ class Outputs {
   virtual void estop(bool engage, const std::string& reason) = 0;
   // Start-up finished: every drive operational and enabled.
   virtual void started() {}
+  // Holding the drives since start-up until an operator's reset, or no more.
+  virtual void start_latch(bool /*latched*/) {}
 };
 
 // Turns events into Outputs calls: the texts, keys and levels of the

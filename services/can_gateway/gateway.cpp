@@ -159,6 +159,13 @@ void Gateway::external_stop(bool engaged, std::string_view reason) {
 }
 
 void Gateway::reset(std::int64_t now_ns) {
+  if (state_ == State::Running && start_latched_) {
+    // The start latch: released, and the restart interlock still wants a zero command.
+    start_latched_ = false;
+    armed_ = false;
+    emit(event(EventKind::StartReleased));
+    return;
+  }
   if (state_ != State::Faulted) {
     auto e = event(EventKind::ResetNothing);
     e.state = state_;
@@ -268,6 +275,7 @@ bool Gateway::command_stale(std::int64_t now_ns) const {
 std::string Gateway::holding_reason() const {
   if (state_ == State::Faulted) return "faulted: " + fault_reason_;
   if (state_ == State::Starting) return recovering_ ? "recovering after a reset" : "starting";
+  if (start_latched_) return "started: waiting for an operator reset";
   if (bus_off_) return "bus-off";
   if (external_stop_) return "e-stop: " + std::string(external_reason_.view());
   if (!have_cmd_) return "no MotorCommands yet";
@@ -284,7 +292,7 @@ DriveCommand Gateway::drive_command(const canopen::DriveLink& link) const {
     d.mode = DriveCommand::Mode::QuickStop;
     return d;
   }
-  if (state_ == State::Starting) return d;  // Hold
+  if (state_ == State::Starting || start_latched_) return d;  // Hold
   if (state_ == State::Faulted || bus_off_ || external_stop_ || stale_reported_ || (have_cmd_ && cmd_.quick_stop)) {
     d.mode = DriveCommand::Mode::QuickStop;
     return d;
@@ -387,6 +395,10 @@ void Gateway::advance_state() {
       recovering_ = false;
     } else {
       emit(event(EventKind::StartupDone));
+      if (config_.latch_at_start) {
+        start_latched_ = true;
+        emit(event(EventKind::StartLatched));
+      }
     }
   } else if (state_ == State::Running) {
     for (std::size_t i = 0; i < links_.size(); ++i) {

@@ -111,6 +111,7 @@ class Gateway {
   bool have_cmd_ = false;
   std::int64_t cmd_ns_ = 0;
   bool cmd_fresh_ = false;       // arrived since the last RPDOs went out
+  bool start_latched_ = false;   // since start-up, until the operator's first reset
   bool armed_ = false;           // the restart interlock: a zero command was seen since the last stop
   bool stale_reported_ = false;
   bool external_stop_ = false;

@@ -6,16 +6,18 @@
 // which makes the diagnostics' text and every DDS write.
 #include <atomic>
 #include <chrono>
-#include <map>
 #include <thread>
 
 #include "chassis/can/bus.hpp"
 #include "chassis/core/clock.hpp"
 #include "chassis/core/log.hpp"
 #include "chassis/rt/thread_priority.hpp"
+#include "chassis/config/config.hpp"
+#include "chassis/service/authority.hpp"
 #include "chassis/service/estop.hpp"
 #include "chassis/service/service.hpp"
 #include "chassis/service/topics.hpp"
+#include "chassis/service/vehicle.hpp"
 #include "gateway.hpp"
 #include "handoff.hpp"
 #include "io_loop.hpp"
@@ -42,6 +44,9 @@ class DdsOutputs final : public cs::can_gateway::Outputs {
     }
   }
   void started() override { s_.ready(); }
+  void start_latch(bool latched) override {
+    s_.set_holding(latched ? (s_.restarts() > 0 ? "restarted, waiting for reset" : "started, waiting for reset") : "");
+  }
 
  private:
   cs::service::Service& s_;
@@ -55,6 +60,15 @@ int main(int argc, char** argv) {
   return cs::service::run(argc, argv, "can_gateway", "MotorCommands -> CANopen / VCL drives -> WheelState",
                           [](cs::service::Service& s) {
     const auto config = cs::can_gateway::load_config(s.config(), [&](const std::string& p) { return s.resolve_path(p); });
+    // The door rule on MotorCommands (libs/service validate.hpp), with the
+    // vehicle file's ranges when the configuration names one; the gateway's
+    // own checks of mode and throttle follow either way.
+    cs::service::InputLimits limits;
+    if (!config.vehicle_file.empty()) {
+      limits = cs::service::InputLimits::from_vehicle(
+          cs::service::load_vehicle(cs::config::Node::load_file(config.vehicle_file)));
+    }
+    cs::service::ResetButton reset_button(cs::service::Operators::from_environment());
     s.finish_config();
     cs::log::info("%s", cs::can_gateway::bus_load(config).describe(4).c_str());
 
@@ -73,18 +87,25 @@ int main(int argc, char** argv) {
     cs::can_gateway::IoLoop loop(gateway, *bus);
 
     auto& p = s.participant();
-    auto command_reader = cs::topics::reader(p, cs::topics::motor_commands,
-                                             [&](const cs::msg::MotorCommands& c, const cs::dds::SampleInfo&) {
-      loop.post_command(c, cs::clock::monotonic_ns());
-    });
-    // OperatorInput.reset: a rising edge from any operator device is the
-    // explicit reset (per writer, so a held button is one reset).
-    std::map<std::string, bool> reset_held;
+    auto command_reader = cs::topics::checked_reader(
+        p, cs::topics::motor_commands, limits,
+        [&](const cs::msg::MotorCommands& c, const cs::dds::SampleInfo&) { loop.post_command(c, cs::clock::monotonic_ns()); },
+        [&](const cs::service::Refusal& why) {
+          s.diagnose(cs::msg::DiagnosticLevel::Error, why.key, 0, "%s", why.message.c_str());
+        });
+    // OperatorInput.reset: a rising edge from an operator console is the
+    // explicit reset (per writer, so a held button is one reset); anyone
+    // else's is refused (docs/safety.md).
     auto operator_reader = cs::topics::reader(p, cs::topics::operator_input,
-                                              [&](const cs::msg::OperatorInput& o, const cs::dds::SampleInfo&) {
-      bool& held = reset_held[o.header.source.str()];
-      if (o.reset && !held) loop.post_reset();
-      held = o.reset;
+                                              [&](const cs::msg::OperatorInput& o, const cs::dds::SampleInfo& info) {
+      std::string why;
+      switch (reset_button.on_input(o, info, &why)) {
+        case cs::service::ResetButton::Edge::Reset: loop.post_reset(); break;
+        case cs::service::ResetButton::Edge::Refused:
+          s.diagnose(cs::msg::DiagnosticLevel::Warn, "reset.refused", 0, "reset refused: %s", why.c_str());
+          break;
+        case cs::service::ResetButton::Edge::None: break;
+      }
     });
     cs::service::EStopMonitor others(
         p, [&](bool engaged, const std::string& why) { loop.post_external_stop(engaged, why); }, s.name());

@@ -18,7 +18,7 @@ ip link set vcan0 up
 export CHASSIS_DDS_DOMAIN=77
 "$build/bin/sim" --config deploy/sim/sim_can.yaml > /tmp/sim.log 2>&1 &
 sleep 3
-"$build/bin/can_gateway" --config deploy/config/can_gateway_vcan.yaml > /tmp/gw.log 2>&1 &
+CHASSIS_OPERATORS=controller "$build/bin/can_gateway" --config deploy/config/can_gateway_vcan.yaml > /tmp/gw.log 2>&1 &
 gw=$!
 for _ in $(seq 60); do grep -q "can_gateway ready" /tmp/gw.log && break; sleep 1; done
 grep -q "can_gateway ready" /tmp/gw.log || { cat /tmp/gw.log; exit 1; }

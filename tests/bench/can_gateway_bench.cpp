@@ -53,6 +53,7 @@ struct Running {
     gateway->start(now);
     for (int i = 0; i < 6000 && gateway->state() != can_gateway::State::Running; ++i) step(nullptr);
     if (gateway->state() != can_gateway::State::Running) throw std::runtime_error("the drives did not start");
+    gateway->reset(now);  // the operator's reset: the start latch (latch_at_start) releases
     msg::MotorCommands zero{};
     zero.enable = true;
     gateway->command(zero, now);

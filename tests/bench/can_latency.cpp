@@ -185,6 +185,7 @@ int in_process(const std::string& vendor, int samples, double rate) {
   cs::dds::Participant controller(options("controller@bench", vendor));
   auto writer = cs::topics::writer(controller, cs::topics::motor_commands);
   for (int i = 0; i < 500 && (writer.matched() < 1 || !out.running); ++i) std::this_thread::sleep_for(10ms);
+  loop.post_reset();  // the operator's reset: the start latch (latch_at_start) releases
   int rc = cs::exit_code::kFailure;
   if (!out.running) {
     std::fprintf(stderr, "can_latency: the simulated drives did not start\n");
@@ -224,6 +225,18 @@ int socketcan(const std::string& iface, const std::string& vendor, int samples, 
   if (writer.matched() < 1) {
     std::fprintf(stderr, "can_latency: no can_gateway matched on the domain (CHASSIS_DDS_DOMAIN/PARTITION?)\n");
   } else {
+    // The gateway comes up latched (latch_at_start): this participant's reset
+    // releases it when the gateway names it an operator
+    // (CHASSIS_OPERATORS=controller, tests/bench/can_bench_vm.sh).
+    auto buttons = cs::topics::writer(controller, cs::topics::operator_input);
+    for (int i = 0; i < 500 && buttons.matched() < 1; ++i) std::this_thread::sleep_for(10ms);
+    cs::msg::OperatorInput press{};
+    press.reset = true;
+    buttons.write(press);
+    std::this_thread::sleep_for(100ms);
+    press.reset = false;
+    buttons.write(press);
+    std::this_thread::sleep_for(100ms);
     rc = measure(writer, t, samples, rate, ("socketcan " + iface + ", " + std::string(cs::dds::to_string(controller.vendor()))).c_str());
   }
   stop = true;

@@ -319,6 +319,15 @@ TEST_F(CanClosedLoop, BusOffStopsEveryDriveAndRaisesTheEStop) {
   fixed_speed_ = 0.0;
   start_controller();
   std::this_thread::sleep_for(500ms);
+  // The gateway comes up latched: the operator's reset, commands at zero.
+  msg::OperatorInput press{};
+  press.reset = true;
+  operator_.write(press);
+  std::this_thread::sleep_for(200ms);
+  press.reset = false;
+  operator_.write(press);
+  ASSERT_TRUE(gateway_->wait_for_output("latch.released", 5s)) << gateway_->output();
+  std::this_thread::sleep_for(300ms);
   {
     std::lock_guard l(m_);
     fixed_speed_ = 3.0;

@@ -159,6 +159,13 @@ TEST(CanGatewayRealTime, NoHeapAllocationOnTheIoThreadOnceRunning) {
   }
   ASSERT_EQ(gateway.state(), State::Running) << gateway.fault_reason();
   ASSERT_TRUE(texts.started_);
+  // Shipped with latch_at_start: the operator's reset releases the drives.
+  ASSERT_TRUE(config.latch_at_start);
+  loop.post_reset();
+  loop.cycle();
+  pump();
+  publish();
+  ASSERT_FALSE(texts.message("latch.released").empty()) << "the start latch did not release";
 
   // Warm up: a zero command opens the restart interlock, then motion; every
   // path below once, so that reused buffers have reached their size. The

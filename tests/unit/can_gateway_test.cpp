@@ -58,7 +58,11 @@ GatewayConfig config_for(const std::string& file) {
 }
 
 struct Stand {
-  explicit Stand(const std::string& config_file = "deploy/config/can_gateway.yaml") : config(config_for(config_file)) {
+  // The start latch (latch_at_start, shipped on) off unless a test is about
+  // it: the others are about what follows the operator's first reset.
+  explicit Stand(const std::string& config_file = "deploy/config/can_gateway.yaml", bool start_latched = false)
+      : config(config_for(config_file)) {
+    config.latch_at_start = start_latched;
     gateway = std::make_unique<Gateway>(config, *gw_bus, rec);
     for (const auto& d : config.drives) {
       plants.push_back(std::make_unique<canopen_sim::FirstOrderPlant>(0.05));
@@ -172,6 +176,34 @@ TEST(CanGateway, RestartInterlockHoldsUntilAZeroCommand) {
   s.run_for(500);
   EXPECT_NEAR(s.last().speed_radps[0], 0.0, 0.01) << "held at zero";
   EXPECT_EQ(s.gateway->holding_reason(), "waiting for a zero command (restart interlock)");
+  s.speeds(0, 0, 0, 0);
+  s.run_for(30);
+  s.speeds(2, 2, 2, 2);
+  s.run_for(600);
+  EXPECT_NEAR(s.last().speed_radps[0], 2.0, 0.02);
+}
+
+// Issue 11 item 1: a started (or restarted) gateway lets no drive move until
+// an operator's reset received after start-up, whatever commands wait.
+TEST(CanGateway, AStartedGatewayHoldsEveryDriveUntilAnOperatorsReset) {
+  Stand s("deploy/config/can_gateway.yaml", /*start_latched=*/true);
+  EXPECT_TRUE(s.config.latch_at_start);
+  s.speeds(0, 0, 0, 0);
+  s.start();
+  s.gateway->reset(s.now);  // pressed while it is still starting: not a release
+  ASSERT_TRUE(s.started());
+  EXPECT_TRUE(s.rec.estop_engaged) << "the start latch engages the e-stop";
+  EXPECT_TRUE(s.rec.has("latch.start"));
+  s.run_for(100);
+  s.speeds(2, 2, 2, 2);
+  s.run_for(600);
+  EXPECT_NEAR(s.last().speed_radps[0], 0.0, 0.01) << "moved without a reset";
+  EXPECT_EQ(s.gateway->holding_reason(), "started: waiting for an operator reset");
+  s.gateway->reset(s.now);
+  EXPECT_TRUE(s.rec.has("latch.released"));
+  EXPECT_FALSE(s.rec.estop_engaged);
+  s.run_for(300);
+  EXPECT_NEAR(s.last().speed_radps[0], 0.0, 0.01) << "the restart interlock still wants a zero command";
   s.speeds(0, 0, 0, 0);
   s.run_for(30);
   s.speeds(2, 2, 2, 2);
