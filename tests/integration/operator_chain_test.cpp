@@ -45,6 +45,17 @@ std::string read_file(const std::string& path) {
   return s.str();
 }
 
+// The shipped planner.yaml, to be changed and written elsewhere: its
+// relative paths (the vehicle file, the scenario paths) made absolute.
+std::string planner_text_elsewhere() {
+  auto text = read_file(testing::source_path("deploy/config/planner.yaml"));
+  const std::string vehicle = "vehicle: ../vehicles/table1.yaml";
+  text.replace(text.find(vehicle), vehicle.size(), "vehicle: " + testing::source_path("deploy/vehicles/table1.yaml"));
+  const std::string paths = "file: ../scenarios/paths.yaml";
+  text.replace(text.find(paths), paths.size(), "file: " + testing::source_path("deploy/scenarios/paths.yaml"));
+  return text;
+}
+
 std::unique_ptr<Process> start_planner(const testing::DdsIsolation& iso, const std::string& config = "") {
   auto p = std::make_unique<Process>(
       std::vector<std::string>{testing::bin("planner"), "--config",
@@ -124,14 +135,12 @@ bool cruising(const OperatorBus& bus, double v, std::chrono::milliseconds for_at
 
 TEST(OperatorServices, ConfigurationErrorsNameFileLineAndKey) {
   testing::TempDir dir;
-  auto planner_text = read_file(testing::source_path("deploy/config/planner.yaml"));
+  auto planner_text = planner_text_elsewhere();
   planner_text.replace(planner_text.find("timeout_ms: 250"), 15, "timeout_msec: 250");
-  planner_text.replace(planner_text.find("file: ../scenarios/paths.yaml"), 29,
-                       "file: " + testing::source_path("deploy/scenarios/paths.yaml"));
   const auto planner_cfg = dir.write("planner.yaml", planner_text);
   Process planner({testing::bin("planner"), "--config", planner_cfg}, testing::isolate_dds().env());
   EXPECT_EQ(planner.wait(20s), exit_code::kConfig) << planner.output();
-  EXPECT_NE(planner.output().find(planner_cfg + ":5: input.timeout_msec: unknown key (did you mean 'timeout_ms'?)"),
+  EXPECT_NE(planner.output().find(planner_cfg + ":7: input.timeout_msec: unknown key (did you mean 'timeout_ms'?)"),
             std::string::npos) << planner.output();
 
   const auto scenario = dir.write("s.yaml", "steps:\n  - {at_s: 0, mode: omni, vx_mps: \"1 +\"}\nend_s: 5\n");
@@ -274,8 +283,9 @@ TEST(OperatorServices, AScenarioDrivesAPathWithOdometryFeedback) {
                                "    heading: tangent\n"
                                "    segments:\n"
                                "      - waypoints: {points_m: [[2, 0], [2, 2]], corner_radius_m: 0.5}\n");
-  auto planner_text = read_file(testing::source_path("deploy/config/planner.yaml"));
-  planner_text.replace(planner_text.find("file: ../scenarios/paths.yaml"), 29, "file: " + paths);
+  auto planner_text = planner_text_elsewhere();
+  const std::string shipped = "file: " + testing::source_path("deploy/scenarios/paths.yaml");
+  planner_text.replace(planner_text.find(shipped), shipped.size(), "file: " + paths);
   auto planner = start_planner(iso, dir.write("planner.yaml", planner_text));
   OperatorBus bus(iso);
 
@@ -345,7 +355,8 @@ TEST(OperatorServices, AScenarioDrivesAPathWithOdometryFeedback) {
 
 // teleop reads the recorded evdev streams of tests/data/evdev (an Xbox 360
 // pad: a drive with an e-stop and a reset, then unplugged, then plugged back
-// in with the deadman held) through the shipped mapping; the planner acts on it.
+// in with the deadman held and the stick forward) through the shipped
+// mapping; the planner acts on it.
 TEST(OperatorServices, ARecordedGameControllerDrivesStopsAndReconnects) {
   const auto iso = testing::isolate_dds();
   testing::TempDir dir;
@@ -410,7 +421,11 @@ TEST(OperatorServices, ARecordedGameControllerDrivesStopsAndReconnects) {
   EXPECT_TRUE(rearmed);
   bool moved_again = false;
   for (const auto& s : bus.setpoints()) moved_again |= s.at > inputs[after_gap].at && s.msg.vx_mps > 0.1;
-  EXPECT_TRUE(moved_again) << "after the e-stop reset, neutral sticks and a fresh deadman, it drives again";
+  // Back after the planner's timeout with the stick still forward: the
+  // planner waits for neutral sticks first (docs/safety.md), and this
+  // recording never lets go of the stick, so it never moves again.
+  EXPECT_FALSE(moved_again) << "a pad plugged back in with its stick forward drove without being seen at neutral";
+  EXPECT_TRUE(bus.has_diagnostic("operator_input.returned")) << bus.diagnostic_keys();
   EXPECT_EQ(teleop.stop(), 0) << teleop.output();
   EXPECT_EQ(planner->stop(), 0) << planner->output();
 }
