@@ -187,13 +187,27 @@ class ThreeHostsScenario : public ThreeHosts, public ::testing::WithParamInterfa
 TEST_P(ThreeHostsScenario, VehicleFollowsTheSetpointAndTheLoggerRecordsEveryTopic) {
   ASSERT_NO_FATAL_FAILURE(build(GetParam()));
   const auto d = launcher::load_deployment(file_, std::string(CHASSIS_BINARY_DIR) + "/bin");
+  // Experiment 3.1's step, shortened. The reset (fuzzy_pid starts latched)
+  // is held for 2 s: teleop starts once its first reader (the planner, on its
+  // own host) has matched, and a reader on another computer and vendor may
+  // match it later — each reader takes the press it first sees as the edge.
+  const std::string scenario = dir_.write(
+      "scenario.yaml",
+      "name: \"3.1 across three hosts\"\nsteps:\n"
+      "  - {at_s: 0, mode: idle, deadman: false, reset: true}\n"
+      "  - {at_s: 2, mode: idle, deadman: false}\n"
+      "  - {at_s: 2.5, mode: omni, vx_mps: 0, vy_mps: 0.8, wz_radps: 0}\n"
+      "  - {at_s: 12.5, mode: idle}\n"
+      "end_s: 14.5\n");
   const std::string teleop = dir_.write(
-      "teleop.yaml", "source: scenario\nrate_hz: 50\nscenario:\n  file: " +
-                         testing::source_path("tests/data/experiments/3.1-short.yaml") +
+      "teleop.yaml", "source: scenario\nrate_hz: 50\nscenario:\n  file: " + scenario +
                          "\n  wait_for_reader: true\n  wait_timeout_ms: 30000\n  at_end: exit\n");
   const std::string recording = dir_.path() + "/run.mcap";
   launch("controller");
   launch("logging", {"--arg-for", "recorder=-o", "--arg-for", "recorder=" + recording});
+  // The operator's side last: the scenario's first step is the reset that
+  // releases fuzzy_pid's start latch, which must be up to hear it.
+  ASSERT_NO_FATAL_FAILURE(wait_all_ready());
   launch("planning", {"--config-for", "teleop=" + teleop});
   ASSERT_NO_FATAL_FAILURE(wait_all_ready());
   ASSERT_TRUE(launchers_["planning"]->wait_for_output("teleop exited with status 0", 90s)) << outputs();
