@@ -7,7 +7,10 @@ add_library(chassis_plant SHARED
   src/chassis.cpp
   src/encoder.cpp
   src/plant.cpp
+  src/disturbance.cpp
+  src/imu.cpp
   src/config.cpp
+  src/disturbance_config.cpp
   src/first_order_motor.cpp)
 add_library(chassis::plant ALIAS chassis_plant)
 target_include_directories(chassis_plant PUBLIC include)

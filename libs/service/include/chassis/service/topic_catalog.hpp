@@ -1,6 +1,7 @@
 // Every topic on the domain, as DDS discovery reports it: its name, its type
 // name, the QoS its writers offer, how many writers it has, and the type's
-// definition as a schema (IDL text, `omgidl`) where this build knows the type.
+// definition as a schema (IDL text, `omgidl`; `ros2msg` for ROS types) where
+// this build knows the type.
 // The recorder (services/logger) records what it lists; a bridge can
 // advertise it the same way.
 //
@@ -27,9 +28,12 @@
 
 namespace chassis::service {
 
-// How a type's definition is written down for a reader of the recording.
+// How a type's definition is written down for a reader of the recording:
+// the stack's own types as IDL (omgidl, named by their DDS name), ROS types
+// (idl/ros/) as ROS tools and rosbag2 write them (ros2msg: the .msg
+// definitions, named pkg/msg/Name).
 struct TopicSchema {
-  std::string_view encoding;  // "omgidl"; empty: this build does not know the type
+  std::string_view encoding;  // "omgidl" or "ros2msg"; empty: this build does not know the type
   std::string_view name;      // the type's name, as the definition names it
   std::string_view text;      // the definition
 };
