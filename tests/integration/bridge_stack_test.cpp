@@ -70,7 +70,8 @@ class BridgeStack : public ::testing::Test {
     }
     iso_ = new testing::DdsIsolation(testing::isolate_dds());
     dir_ = new testing::TempDir();
-    const auto env = iso_->env();
+    auto env = iso_->env();
+    env["CHASSIS_OPERATORS"] = "bridge";  // the client-publishing bridge is the operator console here
     for (const auto& [name, cfg] : std::vector<std::pair<std::string, std::string>>{
              {"sim", "deploy/sim/sim.yaml"},
              {"distributor", "deploy/config/distributor.yaml"},
