@@ -35,6 +35,8 @@ target_compile_definitions(can_gateway_bench PRIVATE CHASSIS_SOURCE_DIR="${PROJE
 chassis_executable(can_latency SOURCES can_latency.cpp LIBS chassis_can_gateway chassis::canopen_sim chassis::dds chassis::service chassis::core)
 target_compile_definitions(can_latency PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# The MCAP reader (open, read, scan, chunk check, recover) through its public API; see docs/benchmarks.md.
+chassis_executable(mcap_bench SOURCES mcap_bench.cpp LIBS chassis::mcap benchmark::benchmark)
 # The Foxglove bridge's forwarding rate and added latency beside a counting
 # subscriber and the recorder; see docs/benchmarks.md. Its WebSocket client is
 # websocketpp, compiled as C++17 (services/bridge/ws_server.hpp says why).

@@ -18,6 +18,8 @@ chassis_test(can_gateway_rt_test SOURCES can_gateway_rt_test.cpp
 chassis_test(drive_test SOURCES drive_test.cpp LIBS chassis::plant)
 chassis_test(mcap_test SOURCES mcap_test.cpp LIBS chassis::mcap chassis::core chassis::test_support)
 chassis_test(logger_common_test SOURCES logger_common_test.cpp LIBS chassis_logger)
+# Finding 7 of issue #11: `logger info` names a damaged chunk.
+chassis_test(logger_info_test SOURCES logger_info_test.cpp LIBS chassis_logger chassis::test_support)
 chassis_test(recorder_parts_test SOURCES recorder_parts_test.cpp LIBS chassis_logger chassis::mcap)
 
 chassis_test(fuzzy_engine_test SOURCES fuzzy_engine_test.cpp LIBS chassis::fuzzy chassis::counting_allocator)
@@ -48,6 +50,9 @@ chassis_test(planner_test SOURCES planner_test.cpp LIBS chassis_planner chassis:
 chassis_test(ros_adapter_test SOURCES ros_adapter_test.cpp LIBS chassis_ros_adapter)
 chassis_test(teleop_test SOURCES teleop_test.cpp LIBS chassis_teleop chassis::test_support)
 chassis_test(deploy_can_test SOURCES deploy_can_test.cpp LIBS chassis::config chassis::test_support)
+# Finding 7 of issue #11: out-of-range configuration values refused by the services' readers.
+chassis_test(config_ranges_test SOURCES config_ranges_test.cpp LIBS chassis_planner chassis_fuzzy_pid chassis::canopen)
+target_compile_definitions(config_ranges_test PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 chassis_test(experiment_analysis_test SOURCES experiment_analysis_test.cpp LIBS chassis_experiment)
 chassis_test(input_rules_test SOURCES input_rules_test.cpp LIBS chassis::service chassis::test_support)
 
