@@ -7,6 +7,7 @@ add_library(chassis_fuzzy SHARED
   src/compile.cpp
   src/evaluate.cpp
   src/rule_table.cpp
+  src/transform.cpp
   src/query_table.cpp
   src/rule_text.cpp
   src/yaml.cpp

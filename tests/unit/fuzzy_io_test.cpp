@@ -233,8 +233,8 @@ TEST(FuzzyFll, RejectsOperatorsAndSettingsOutsideThePaper) {
   EXPECT_EQ(fll_error("Centroid 100", "Bisector 100"),
             "ops.fll:9: defuzzifier 'Bisector 100' is not supported (only Centroid [resolution])");
   EXPECT_EQ(fll_error("default: 0", "default: nan"),
-            "ops.fll:10: default: nan is not supported: the controller needs a number when no rule fires; write e.g. "
-            "'default: 0'");
+            "ops.fll:10: default: nan: the controller needs a number when no rule fires; write e.g. 'default: 0', "
+            "or give the substitute in the configuration that loads this file");
   EXPECT_EQ(fll_error("lock-previous: false", "lock-previous: true"),
             "ops.fll:11: lock-previous: true is not supported (the engine keeps no state)");
   EXPECT_EQ(fll_error("term: A Triangle 0 0.5 1", "term: A Triangle 0 0.5 1 0.5"),
@@ -243,7 +243,8 @@ TEST(FuzzyFll, RejectsOperatorsAndSettingsOutsideThePaper) {
             "ops.fll:12: triangle [0, 1, 0.5]: breakpoints must be in non-decreasing order");
   EXPECT_EQ(fll_error("  range: 0 1\n  aggregation", "  aggregation"), "ops.fll:6: output 'y': no 'range: min max'");
   EXPECT_EQ(fll_error("  default: 0\n", ""),
-            "ops.fll:6: output 'y': no 'default: value'; the engine needs a number for when no rule fires");
+            "ops.fll:6: output 'y': no 'default: value'; the engine needs a number for when no rule fires (write one, "
+            "or give the substitute in the configuration that loads this file)");
   EXPECT_EQ(fll_error("range: 0 1\n  term: lo", "range: 1 0\n  term: lo"),
             "ops.fll:3: range: expected finite min < max, got '1 0'");
   EXPECT_EQ(fll_error("lock-previous", "lock-prev"), "ops.fll:11: unknown key 'lock-prev' in an OutputVariable");

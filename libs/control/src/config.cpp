@@ -1,10 +1,12 @@
 #include "chassis/control/config.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
 #include <tuple>
 
+#include "chassis/core/log.hpp"
 #include "chassis/fuzzy/io.hpp"
 
 namespace chassis::control {
@@ -33,8 +35,22 @@ void read_fuzzy(const Node& node, FuzzyTuning& f) {
   const Node rb = node.at("rule_base");
   std::filesystem::path path = rb.as<std::string>();
   if (path.is_relative()) path = std::filesystem::path(node.file()).parent_path() / path;
+  // The substitute for an output the rule base gives no value for when no
+  // rule fires (an FLL file's `default: nan`, as fuzzylite and QtFuzzyLite
+  // export them): said in the configuration, and said again in a warning.
+  fuzzy::LoadOptions options;
+  if (const auto d = node.find<double>("no_rule_default")) {
+    if (!std::isfinite(*d)) node.at("no_rule_default").fail("expected a finite number");
+    options.no_rule_default = *d;
+  }
   fuzzy::Engine engine = [&] {
-    fuzzy::EngineSpec spec = fuzzy::load_file(path);  // its own errors name its own file
+    fuzzy::LoadReport report;
+    fuzzy::EngineSpec spec = fuzzy::load_file(path, options, &report);  // its own errors name its own file
+    for (const auto& output : report.substituted) {
+      log::warn("%s: output '%s' has no value for when no rule fires (default: nan); %s uses %g then "
+                "(fuzzy.no_rule_default)",
+                path.string().c_str(), output.c_str(), node.where().c_str(), *options.no_rule_default);
+    }
     return at_node(rb, [&] { return fuzzy::Engine(std::move(spec)); });
   }();
   if (engine.input_count() != 2 || engine.output_count() != 3) {

@@ -2,6 +2,9 @@
 #include <cmath>
 #include <map>
 #include <optional>
+#include <span>
+#include <string>
+#include <vector>
 #include <stdexcept>
 #include <type_traits>
 
@@ -303,6 +306,104 @@ EngineSpec parse_fis(std::string_view source, const std::string& file) {
   rd.line = 0;
   rd.checked([&] { validate(spec); });
   return spec;
+}
+
+}  // namespace chassis::fuzzy
+
+// ---- the writer --------------------------------------------------------------
+
+namespace chassis::fuzzy {
+namespace {
+
+std::string fis_numbers(std::span<const double> p) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < p.size(); ++i) s += (i ? " " : "") + text::number(p[i]);
+  return s + "]";
+}
+
+std::string fis_term(const Term& t) {
+  using S = MembershipFunction::Shape;
+  const auto p = t.mf.parameters();
+  std::string type;
+  std::vector<double> q(p.begin(), p.end());
+  switch (t.mf.shape()) {
+    case S::Triangle: type = "trimf"; break;
+    case S::Trapezoid: type = "trapmf"; break;
+    case S::LeftShoulder: type = "linzmf"; break;
+    case S::RightShoulder: type = "linsmf"; break;
+    case S::Rectangle:
+      type = "trapmf";
+      q = {p[0], p[0], p[1], p[1]};
+      break;
+    case S::Points:
+      throw std::invalid_argument("term " + text::quoted(t.name) + " (" + t.mf.describe() +
+                                  "): .fis has no piecewise-linear 'points' shape");
+  }
+  return "'" + t.name + "':'" + type + "'," + fis_numbers(q);
+}
+
+template <class Var>
+std::string fis_variable(std::string_view kind, std::size_t k, const Var& v) {
+  std::string s = "[" + std::string(kind) + std::to_string(k + 1) + "]\n";
+  s += "Name='" + v.name + "'\n";
+  s += "Range=[" + text::number(v.min) + " " + text::number(v.max) + "]\n";
+  s += "NumMFs=" + std::to_string(v.terms.size()) + "\n";
+  for (std::size_t m = 0; m < v.terms.size(); ++m) s += "MF" + std::to_string(m + 1) + "=" + fis_term(v.terms[m]) + "\n";
+  return s + "\n";
+}
+
+template <class Var>
+int term_number(const Var& v, const std::string& name) {
+  for (std::size_t i = 0; i < v.terms.size(); ++i) {
+    if (v.terms[i].name == name) return static_cast<int>(i) + 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+std::string to_fis(const EngineSpec& spec) {
+  validate(spec);
+  for (const auto& o : spec.outputs) {
+    if (o.defuzzifier != Defuzzifier::Centroid) {
+      throw std::invalid_argument("output " + text::quoted(o.name) +
+                                  " uses the squared-weight centroid (paper eq. 8), which .fis cannot express; "
+                                  "export a copy with Defuzzifier::Centroid");
+    }
+  }
+  std::string name = spec.name;
+  for (char& c : name) {
+    if (c == '\'' || c == '\n' || c == '\r') c = '_';
+  }
+  std::string s = "[System]\nName='" + name + "'\nType='mamdani'\nVersion=2.0\n";
+  s += "NumInputs=" + std::to_string(spec.inputs.size()) + "\n";
+  s += "NumOutputs=" + std::to_string(spec.outputs.size()) + "\n";
+  s += "NumRules=" + std::to_string(spec.rules.size()) + "\n";
+  s += "AndMethod='min'\nOrMethod='max'\nImpMethod='min'\nAggMethod='max'\nDefuzzMethod='centroid'\n\n";
+  for (std::size_t i = 0; i < spec.inputs.size(); ++i) s += fis_variable("Input", i, spec.inputs[i]);
+  for (std::size_t i = 0; i < spec.outputs.size(); ++i) s += fis_variable("Output", i, spec.outputs[i]);
+  s += "[Rules]\n";
+  for (const auto& r : spec.rules) {
+    std::string line;
+    for (const auto& in : spec.inputs) {
+      int k = 0;
+      for (const auto& a : r.antecedents) {
+        if (a.input == in.name) k = term_number(in, a.term) * (a.negated ? -1 : 1);
+      }
+      line += (line.empty() ? "" : " ") + std::to_string(k);
+    }
+    line += ",";
+    for (const auto& out : spec.outputs) {
+      int k = 0;
+      for (const auto& c : r.consequents) {
+        if (c.output == out.name) k = term_number(out, c.term);
+      }
+      line += " " + std::to_string(k);
+    }
+    line += " (" + text::number(r.weight) + ") : " + (r.connective == Connective::And ? "1" : "2");
+    s += line + "\n";
+  }
+  return s;
 }
 
 }  // namespace chassis::fuzzy

@@ -91,7 +91,7 @@ enum class Section { None, Engine, Input, Output, RuleBlock };
 
 }  // namespace
 
-EngineSpec parse_fll(std::string_view source, const std::string& file) {
+EngineSpec parse_fll(std::string_view source, const std::string& file, const LoadOptions& options, LoadReport* report) {
   Reader rd{{file}};
   EngineSpec spec;
   Section section = Section::None;
@@ -117,7 +117,14 @@ EngineSpec parse_fll(std::string_view source, const std::string& file) {
       if (!has_range) rd.fail("output " + text::quoted(name) + ": no 'range: min max'");
       if (!has_defuzzifier) rd.fail("output " + text::quoted(name) + ": no 'defuzzifier: Centroid N'");
       if (!has_default) {
-        rd.fail("output " + text::quoted(name) + ": no 'default: value'; the engine needs a number for when no rule fires");
+        // fuzzylite reads a missing default as nan: the same as writing it.
+        if (!options.no_rule_default) {
+          rd.fail("output " + text::quoted(name) +
+                  ": no 'default: value'; the engine needs a number for when no rule fires (write one, or give the "
+                  "substitute in the configuration that loads this file)");
+        }
+        spec.outputs.back().default_value = *options.no_rule_default;
+        if (report != nullptr) report->substituted.push_back(name);
       }
       rd.checked([&] { validate(spec.outputs.back()); });
     }
@@ -209,10 +216,18 @@ EngineSpec parse_fll(std::string_view source, const std::string& file) {
           spec.outputs.back().resolution = n;
           has_defuzzifier = true;
         } else if (section == Section::Output && key == "default") {
-          const double v = rd.number(value, "default");
-          if (!std::isfinite(v)) {
+          double v = rd.number(value, "default");
+          if (std::isnan(v) && options.no_rule_default) {
+            // fuzzylite's and QtFuzzyLite's usual export: no value when no
+            // rule fires. The loader's substitute stands in, and is reported.
+            v = *options.no_rule_default;
+            if (report != nullptr) report->substituted.push_back(spec.outputs.back().name);
+          } else if (std::isnan(v)) {
             rd.fail("default: " + std::string(value) +
-                    " is not supported: the controller needs a number when no rule fires; write e.g. 'default: 0'");
+                    ": the controller needs a number when no rule fires; write e.g. 'default: 0', or give the "
+                    "substitute in the configuration that loads this file");
+          } else if (!std::isfinite(v)) {
+            rd.fail("default: " + std::string(value) + " is not supported: the value when no rule fires must be finite");
           }
           spec.outputs.back().default_value = v;
           has_default = true;

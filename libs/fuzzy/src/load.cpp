@@ -7,7 +7,7 @@
 
 namespace chassis::fuzzy {
 
-EngineSpec load_file(const std::filesystem::path& path) {
+EngineSpec load_file(const std::filesystem::path& path, const LoadOptions& options, LoadReport* report) {
   const std::string ext = path.extension().string();
   const std::string name = path.string();
   if (ext == ".yaml" || ext == ".yml") return read_yaml(config::Node::load_file(path));
@@ -18,7 +18,7 @@ EngineSpec load_file(const std::filesystem::path& path) {
   if (!in) throw config::Error(name, 0, 0, "", std::string("cannot open the engine file: ") + std::strerror(errno));
   std::ostringstream text;
   text << in.rdbuf();
-  return ext == ".fll" ? parse_fll(text.str(), name) : parse_fis(text.str(), name);
+  return ext == ".fll" ? parse_fll(text.str(), name, options, report) : parse_fis(text.str(), name);
 }
 
 }  // namespace chassis::fuzzy
