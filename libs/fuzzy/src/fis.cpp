@@ -1,4 +1,5 @@
 // MATLAB Fuzzy Logic Toolbox .fis files, the Mamdani subset: reader.
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <optional>
@@ -85,6 +86,20 @@ Term parse_mf(const Reader& rd, std::string_view key, std::string_view v) {
             " is not supported (supported: trimf, trapmf, linzmf, linsmf)");
   }
   return {name, rd.checked([&] { return MembershipFunction::make(shape, p); })};
+}
+
+// A trapmf whose flat top runs past the whole universe on one side is a
+// shoulder there (how fis_term writes one): read it back as that shape.
+Term as_shoulder(Term t, double min, double max) {
+  using S = MembershipFunction::Shape;
+  if (t.mf.shape() != S::Trapezoid) return t;
+  const auto p = t.mf.parameters();
+  if (p[0] == p[1] && p[1] < min && p[2] < p[3]) {
+    t.mf = MembershipFunction::make(S::LeftShoulder, std::vector<double>{p[2], p[3]});
+  } else if (p[2] == p[3] && p[2] > max && p[0] < p[1]) {
+    t.mf = MembershipFunction::make(S::RightShoulder, std::vector<double>{p[0], p[1]});
+  }
+  return t;
 }
 
 }  // namespace
@@ -237,7 +252,7 @@ EngineSpec parse_fis(std::string_view source, const std::string& file) {
         rd.line = v.mfs.rbegin()->second.first;
         rd.fail("MF" + std::to_string(v.mfs.rbegin()->first) + " is beyond NumMFs=" + std::to_string(*v.num_mfs));
       }
-      for (auto& [m, lt] : v.mfs) var.terms.push_back(lt.second);
+      for (auto& [m, lt] : v.mfs) var.terms.push_back(as_shoulder(lt.second, var.min, var.max));
       rd.line = v.line;
       if constexpr (std::is_same_v<decltype(var), OutputVariable>) {
         // MATLAB: an output no rule fires for is the midpoint of its range.
@@ -321,16 +336,26 @@ std::string fis_numbers(std::span<const double> p) {
   return s + "]";
 }
 
-std::string fis_term(const Term& t) {
+// Shoulders go out as trapmf reaching one universe width past the range:
+// linzmf/linsmf are newer than what fuzzylite's .fis importer knows, and a
+// trapezoid is read the same by every tool on the whole universe.
+std::string fis_term(const Term& t, double min, double max) {
   using S = MembershipFunction::Shape;
   const auto p = t.mf.parameters();
+  const double width = max - min;
   std::string type;
   std::vector<double> q(p.begin(), p.end());
   switch (t.mf.shape()) {
     case S::Triangle: type = "trimf"; break;
     case S::Trapezoid: type = "trapmf"; break;
-    case S::LeftShoulder: type = "linzmf"; break;
-    case S::RightShoulder: type = "linsmf"; break;
+    case S::LeftShoulder:
+      type = "trapmf";
+      q = {std::min(min, p[0]) - width, std::min(min, p[0]) - width, p[0], p[1]};
+      break;
+    case S::RightShoulder:
+      type = "trapmf";
+      q = {p[0], p[1], std::max(max, p[1]) + width, std::max(max, p[1]) + width};
+      break;
     case S::Rectangle:
       type = "trapmf";
       q = {p[0], p[0], p[1], p[1]};
@@ -348,7 +373,7 @@ std::string fis_variable(std::string_view kind, std::size_t k, const Var& v) {
   s += "Name='" + v.name + "'\n";
   s += "Range=[" + text::number(v.min) + " " + text::number(v.max) + "]\n";
   s += "NumMFs=" + std::to_string(v.terms.size()) + "\n";
-  for (std::size_t m = 0; m < v.terms.size(); ++m) s += "MF" + std::to_string(m + 1) + "=" + fis_term(v.terms[m]) + "\n";
+  for (std::size_t m = 0; m < v.terms.size(); ++m) s += "MF" + std::to_string(m + 1) + "=" + fis_term(v.terms[m], v.min, v.max) + "\n";
   return s + "\n";
 }
 
