@@ -13,6 +13,8 @@ packages=(
   libeigen3-dev libyaml-cpp-dev libzstd-dev liblz4-dev libevdev-dev libtinyxml2-dev
   # command lines, JSON, the WebSocket/HTTP server (standalone asio), certificates
   libcli11-dev nlohmann-json3-dev libwebsocketpp-dev libasio-dev openssl libssl-dev
+  # the campaign's tuner: a derivative-free optimiser (NLopt's BOBYQA)
+  libnlopt-cxx-dev
   # deployment: systemd-analyze verifies the generated units, ip builds the test's hosts
   systemd
   # tests and benchmarks

@@ -40,6 +40,8 @@ add_dependencies(closed_loop_test sim distributor fuzzy_pid)
 chassis_test(fuzzy_pid_imu_service_test SOURCES fuzzy_pid_imu_test.cpp LIBS chassis::service chassis::core chassis::test_support
              LABELS integration RUN_SERIAL)
 add_dependencies(fuzzy_pid_imu_service_test sim fuzzy_pid)
+chassis_test(campaign_tool_test SOURCES campaign_tool_test.cpp LIBS chassis::config chassis::test_support LABELS integration)
+add_dependencies(campaign_tool_test chassis-campaign)
 chassis_test(operator_chain_test SOURCES operator_chain_test.cpp
              LIBS chassis::service chassis::kinematics chassis::test_support LABELS integration)
 add_dependencies(operator_chain_test teleop planner)

@@ -31,6 +31,7 @@ chassis_test(fuzzy_pid_test SOURCES fuzzy_pid_test.cpp LIBS chassis::control cha
 target_compile_definitions(fuzzy_pid_test PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 chassis_test(fuzzy_pid_controller_test SOURCES fuzzy_pid_controller_test.cpp LIBS chassis_fuzzy_pid chassis::config chassis::test_support
              chassis::counting_allocator)
+chassis_test(campaign_test SOURCES campaign_test.cpp LIBS chassis_campaign sim_frontend chassis::test_support)
 chassis_test(fuzzy_pid_imu_test SOURCES fuzzy_pid_imu_test.cpp LIBS chassis_fuzzy_pid chassis::config chassis::test_support
              chassis::counting_allocator)
 chassis_test(fuzzy_pid_latch_test SOURCES fuzzy_pid_latch_test.cpp LIBS chassis_fuzzy_pid chassis::config chassis::test_support

@@ -89,6 +89,10 @@ struct Options {
   fs::path deployment = fs::path(CHASSIS_DEPLOY_DIR) / "sim.yaml";
   bool strict = false;
   bool analyze_only = false;
+  // SERVICE=FILE: that service's configuration instead of the deployment's
+  // (chassis-campaign replay: a randomised vehicle's sim.yaml, a
+  // controller's fuzzy_pid.yaml). A fuzzy_pid one replaces --tuning's.
+  std::vector<std::string> config_for;
 };
 
 std::atomic<bool> g_interrupted{false};
@@ -138,7 +142,13 @@ bool run_stack(const Options& o, const std::string& label, const fs::path& dir, 
                                 "recorder=-o",
                                 "--arg-for",
                                 "recorder=" + (dir / "run.mcap").string()};
-  if (tuning == "fixed") {
+  bool own_fuzzy_pid = false;
+  for (const auto& kv : o.config_for) {
+    argv.push_back("--config-for");
+    argv.push_back(kv);
+    own_fuzzy_pid = own_fuzzy_pid || kv.rfind("fuzzy_pid=", 0) == 0;
+  }
+  if (tuning == "fixed" && !own_fuzzy_pid) {
     argv.push_back("--config-for");
     argv.push_back("fuzzy_pid=" + (fs::path(CHASSIS_DEPLOY_DIR) / "config" / "fuzzy_pid_fixed.yaml").string());
   }
@@ -258,6 +268,11 @@ int main(int argc, char** argv) {
           ->type_name("DIR");
   app.add_option("--deployment", deployment, "the stack (default: deploy/sim.yaml)")->type_name("FILE");
   app.add_flag("--strict", o.strict, "exit 1 when a target is missed");
+  app.add_option("--config-for", o.config_for,
+                 "SERVICE=FILE: run that service with this configuration (repeatable; a fuzzy_pid one replaces "
+                 "--tuning's file, so give one --tuning)")
+      ->type_name("SERVICE=FILE")
+      ->check(cs::cli::key_value());
   app.add_option("--analyze", analyze, "compute the report from the recordings of an earlier --out DIR")
       ->type_name("DIR")
       ->excludes(out_opt);

@@ -88,6 +88,16 @@ void read_disturbances(const config::Node& section, Disturbances& d, ChassisPara
     d.torque_ripple.phase_rad = per_wheel(*n, "phase_rad", d.torque_ripple.phase_rad, in_range(-10.0, 10.0));
   }
   if (auto ground = section.child("ground")) {
+    // The surface itself, for the whole ground (patches then override it).
+    if (auto mu = ground->find<double>("friction_coefficient", in_range(0.01, 2.0))) {
+      if (chassis.contact != ContactModel::Slip) ground->at("friction_coefficient").fail("needs contact: slip");
+      chassis.friction_coefficient = *mu;
+    }
+    if (auto crr = ground->find<double>("rolling_resistance", in_range(0.0, 0.5))) chassis.rolling_resistance = *crr;
+    if (auto c = ground->find<double>("slip_stiffness", in_range(0.1, 1000.0))) {
+      if (chassis.contact != ContactModel::Slip) ground->at("slip_stiffness").fail("needs contact: slip");
+      chassis.slip_stiffness = *c;
+    }
     if (auto s = ground->child("slope")) {
       chassis.ground.slope.angle_rad = std::atan(s->get<double>("grade_pct", in_range(-50.0, 50.0)) / 100.0);
       chassis.ground.slope.downhill_heading_rad =

@@ -58,7 +58,14 @@ Settings read_settings(const config::Node& cfg, const Resolve& resolve) {
   out.plant.chassis = plant::read_chassis(plant);
   out.plant.encoder = plant::read_encoder(cfg.at("encoder"));
   // Off unless the file says otherwise: the paper's nominal vehicle.
-  if (auto d = cfg.child("disturbances")) plant::read_disturbances(*d, out.plant.disturbances, out.plant.chassis);
+  // One section, or several applied in turn (a vehicle's, then a scenario's).
+  if (auto d = cfg.child("disturbances")) {
+    if (d->is_sequence()) {
+      for (const auto& part : d->items()) plant::read_disturbances(part, out.plant.disturbances, out.plant.chassis);
+    } else {
+      plant::read_disturbances(*d, out.plant.disturbances, out.plant.chassis);
+    }
+  }
   if (auto imu = cfg.child("imu")) {
     out.plant.imu = plant::read_imu(*imu);
     if (out.plant.imu.enabled) {

@@ -30,7 +30,8 @@ EncoderParams read_encoder(const config::Node& section);
 
 // A `disturbances` section (libs/plant/README.md, "Disturbances"): payload,
 // payload_step, wheel_radius_scale, roller_ripple, drives, torque_ripple,
-// ground (slope, patches), encoders. Every key optional: the section's keys
+// ground (friction_coefficient, rolling_resistance, slip_stiffness of the
+// whole surface; slope; patches), encoders. Every key optional: the section's keys
 // are applied to `disturbances` and `chassis`, what it leaves out stays as
 // it was (so a vehicle's section and then a scenario's can be applied in
 // turn; patches and encoder faults add up). The ground and the roller ripple

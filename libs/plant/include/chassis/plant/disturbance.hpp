@@ -5,8 +5,9 @@
 // the paper's §3, bit for bit.
 //
 // Units are physical (kg, m, s, rad), as the YAML keys spell them
-// (config.hpp, read_disturbances); libs/plant/README.md ("Disturbances")
-// describes each model and its hand check.
+// (config.hpp, read_disturbances); the ranges a campaign draws from, and
+// where each comes from, are in deploy/campaign/vehicles.yaml;
+// libs/plant/README.md ("Disturbances") describes each model and its check.
 #pragma once
 
 #include <Eigen/Core>
