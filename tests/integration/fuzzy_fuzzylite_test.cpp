@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <random>
 #include <sstream>
 #include <string>
@@ -175,6 +176,50 @@ TEST_F(FuzzyliteCrossCheck, MatlabFisFileAgrees) {
     EXPECT_LE(worst[o], 1e-3) << spec.outputs[o].name;
     std::printf("pid_gains.fis %s: max deviation %.3g of the range\n", spec.outputs[o].name.c_str(), worst[o]);
   }
+}
+
+
+// The tuned wheel channel's rule base as chassis-campaign tune writes it
+// (docs/campaign/tuning/wheel_speed_fuzzy_tuned.fll and .fis, from the run of
+// docs/campaign.md: the scaling folded
+// into the universes): fuzzylite loads both and agrees with our engine on
+// them. The .fis carries no default (fuzzylite takes nan); its FLL as
+// fuzzylite exports it must load in our reader given a substitute.
+TEST_F(FuzzyliteCrossCheck, TunedRuleBaseExportsLoadInFuzzyliteAndAgree) {
+  const std::string fll = CHASSIS_SOURCE_DIR "/docs/campaign/tuning/wheel_speed_fuzzy_tuned.fll";
+  const std::string fis = CHASSIS_SOURCE_DIR "/docs/campaign/tuning/wheel_speed_fuzzy_tuned.fis";
+  ASSERT_TRUE(fs::exists(fll)) << fll << ": written by chassis-campaign tune (docs/campaign.md)";
+  ASSERT_TRUE(fs::exists(fis)) << fis;
+  const EngineSpec spec = load_file(fll);
+  const auto rows = inputs(spec, 1000);
+  const auto worst = compare(spec, rows, run_fuzzylite(fll, "fll", rows, spec.outputs.size()));
+  for (std::size_t o = 0; o < worst.size(); ++o) {
+    EXPECT_LE(worst[o], 1e-3) << spec.outputs[o].name;
+    std::printf("tuned .fll %s: max |ours - fuzzylite| = %.3g of its range\n", spec.outputs[o].name.c_str(), worst[o]);
+  }
+  // The .fis through fuzzylite's own .fis importer (100 points, as above).
+  EngineSpec from_fis = load_file(fis);
+  for (auto& o : from_fis.outputs) o.resolution = 100;
+  const auto worst_fis = compare(from_fis, rows, run_fuzzylite(fis, "fis", rows, spec.outputs.size()));
+  for (std::size_t o = 0; o < worst_fis.size(); ++o) {
+    EXPECT_LE(worst_fis[o], 1e-3) << from_fis.outputs[o].name;
+    std::printf("tuned .fis %s: max |ours - fuzzylite| = %.3g of its range\n", from_fis.outputs[o].name.c_str(),
+                worst_fis[o]);
+  }
+  // fuzzylite's FLL of the .fis says `default: nan`, as its exports do.
+  const fs::path converted = dir_ / "converted.fll";
+  testing::Process p({fuzzylite_, "-i", fis, "-if", "fis", "-of", "fll", "-o", converted.string()});
+  ASSERT_EQ(p.wait(60s), 0) << p.output();
+  std::ifstream in(converted);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_NE(text.find("default: nan"), std::string::npos) << text;
+  EXPECT_THROW(parse_fll(text, converted.string()), config::Error);
+  LoadReport report;
+  const EngineSpec loaded = parse_fll(text, converted.string(), {.no_rule_default = 0.0}, &report);
+  EXPECT_EQ(report.substituted.size(), loaded.outputs.size());
+  for (const auto& o : loaded.outputs) EXPECT_EQ(o.default_value, 0.0);
+  const auto worst_nan = compare(loaded, rows, run_fuzzylite(converted, "fll", rows, spec.outputs.size()));
+  for (double w : worst_nan) EXPECT_LE(w, 1e-3);
 }
 
 }  // namespace

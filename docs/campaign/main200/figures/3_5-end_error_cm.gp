@@ -1,0 +1,15 @@
+set terminal pngcairo size 1000,560 noenhanced font 'DejaVu Sans,10'
+set output 'docs/campaign/main200/figures/3_5-end_error_cm.png'
+set title '3.5: distance from the path's end at rest (cm), 200 vehicles'
+set style fill solid 0.3 border -1
+set style boxplot outliers pointtype 7
+set style data boxplot
+set boxwidth 0.5
+set pointsize 0.35
+set grid ytics
+set key off
+set xtics rotate by -25
+set logscale y
+set xtics ('fixed' 1, 'fuzzy' 2)
+set xrange [0.3:2.7]
+plot for [i=1:2] 'docs/campaign/main200/figures/3_5-end_error_cm.dat' using (i):i
