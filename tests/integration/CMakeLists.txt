@@ -79,6 +79,19 @@ add_dependencies(health_test chassis-launch chassis-status distributor)
 # The topic catalog (libs/service) against writers in this process.
 chassis_test(topic_catalog_test SOURCES topic_catalog_test.cpp LIBS chassis::service chassis::dds chassis::test_support LABELS integration)
 
+# The Foxglove bridge on a live sim stack with real clients (Node.js: Foxglove's
+# protocol client and decoders; Chromium for the status page). Its tests share
+# one stack and run in order in one process, so it is one ctest test rather
+# than one per gtest case (gtest_discover_tests would start the stack six times).
+find_package(nlohmann_json 3 REQUIRED)
+add_executable(bridge_stack_test bridge_stack_test.cpp)
+target_link_libraries(bridge_stack_test PRIVATE chassis::options GTest::gtest GTest::gtest_main chassis::service
+                      chassis::core chassis::test_support nlohmann_json::nlohmann_json)
+set_target_properties(bridge_stack_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/tests")
+add_dependencies(bridge_stack_test bridge sim distributor fuzzy_pid planner logger_traffic chassis-status)
+add_test(NAME bridge_stack_test COMMAND bridge_stack_test)
+set_tests_properties(bridge_stack_test PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 420)
+
 # ROS 2 on the wire (services/ros_adapter): a DDS participant that knows no
 # stack type (ros_probe), driven by tests/js/ros_wire.mjs with the npm ROS 2
 # serialiser; the ROS side recorded and read back as a rosbag2 file.
