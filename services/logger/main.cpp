@@ -16,6 +16,7 @@
 #include "chassis/mcap/mcap.hpp"
 #include "chassis/service/service.hpp"
 #include "inspect.hpp"
+#include "options.hpp"
 #include "recorder.hpp"
 #include "replayer.hpp"
 
@@ -99,26 +100,26 @@ void add_record(cs::cli::App& app, RecordArgs& a) {
   c->add_option("--compression", a.compression, "zstd (default), lz4 or none")->type_name("C")->check(compression_check());
   c->add_option("--compression-level", a.compression_level, "zstd level (default 1); lz4: 0 fast, > 0 high compression")
       ->type_name("N")
-      ->check(cs::cli::at_least(0));
+      ->check(cs::cli::in_range(0, 22));
   c->add_option("--chunk-interval-ms", a.chunk_interval_ms, "a chunk closes after this long: the most a crash loses (default 1000)")
       ->type_name("N")
-      ->check(cs::cli::at_least(1));
+      ->check(cs::cli::in_range(10, 60000));
   c->add_option("--chunk-size-kib", a.chunk_size_kib, "... or at this many uncompressed KiB (default 1024)")
       ->type_name("N")
-      ->check(cs::cli::at_least(1));
+      ->check(cs::cli::in_range(1, 1048576));
   c->add_option("--split-size-mib", a.split_size_mib, "start a new file after this many MiB (default: never)")
       ->type_name("N")
-      ->check(cs::cli::at_least(0));
+      ->check(cs::cli::in_range(0, 1048576));
   c->add_option("--split-duration-s", a.split_duration_s, "start a new file after this many seconds (default: never)")
       ->type_name("S")
-      ->check(cs::cli::at_least(0));
+      ->check(cs::cli::in_range(0, 604800));
   c->add_flag("--paused", a.paused, "start paused: keep a sliding window in memory until START or EVENT");
   c->add_option("--window-s", a.window_s, "the window kept while paused (default 10)")
       ->type_name("S")
-      ->check(cs::cli::at_least(0.001));
+      ->check(cs::cli::in_range(0.1, 3600));
   c->add_option("--reader-depth", a.reader_depth, "keep-last depth of each recording reader (default 128)")
       ->type_name("N")
-      ->check(cs::cli::at_least(1));
+      ->check(cs::cli::in_range(1, 100000));
   c->add_flag("--quiet", a.quiet, "no progress line");
 }
 
@@ -129,18 +130,18 @@ void add_replay(cs::cli::App& app, ReplayArgs& a) {
   c->add_option("--topics", a.topics, "publish only these recorded topics")->type_name("LIST");
   c->add_option("--exclude", a.exclude, "never publish these")->type_name("LIST");
   c->add_option("--remap", a.remap, "publish a recorded topic under another name")->type_name("FROM:=TO[,...]")->check(remap_check());
-  c->add_option("--rate", a.rate, "speed factor (default 1)")->type_name("R")->check(cs::cli::positive());
+  c->add_option("--rate", a.rate, "speed factor (default 1)")->type_name("R")->check(cs::cli::in_range(0.01, 100));
   c->add_option("--start-offset", a.start_offset, "skip the first S seconds of the recording")
       ->type_name("S")
-      ->check(cs::cli::at_least(0));
-  c->add_option("--duration", a.duration, "play S seconds (default: to the end)")->type_name("S")->check(cs::cli::at_least(0));
+      ->check(cs::cli::in_range(0, 31536000));
+  c->add_option("--duration", a.duration, "play S seconds (default: to the end)")->type_name("S")->check(cs::cli::in_range(0, 31536000));
   c->add_flag("--loop", a.loop, "start over at the end");
   c->add_flag("--paused", a.paused, "start paused (space, or REPLAY_RESUME on chassis/replay/command)");
   c->add_flag("--no-keyboard", a.no_keyboard, "ignore the terminal (space: pause/resume, q: stop)");
   c->add_option("--wait-for-readers", a.wait_for_readers, "wait up to S seconds for every topic to have a reader")
       ->type_name("S")
-      ->check(cs::cli::at_least(0));
-  c->add_option("--delay", a.delay, "wait S seconds before the first message")->type_name("S")->check(cs::cli::at_least(0));
+      ->check(cs::cli::in_range(0, 3600));
+  c->add_option("--delay", a.delay, "wait S seconds before the first message")->type_name("S")->check(cs::cli::in_range(0, 3600));
   c->add_flag("--quiet", a.quiet, "no progress line");
 }
 
@@ -164,31 +165,9 @@ void add_recover(cs::cli::App& app, RecoverArgs& a) {
   c->add_option("--compression", a.compression, "zstd (default), lz4 or none")->type_name("C")->check(compression_check());
 }
 
-const cs::config::Choices<cs::mcap::Compression> kCompressions = {
-    {"zstd", cs::mcap::Compression::Zstd}, {"lz4", cs::mcap::Compression::Lz4}, {"none", cs::mcap::Compression::None}};
-
 int record(const RecordArgs& a) {
   return cs::service::run(a.service, "logger", [&](cs::service::Service& s) {
-    const auto& cfg = s.config();
-    lg::RecordOptions o;
-    o.output = s.resolve_path(cfg.get_or<std::string>("output", ".")).string();
-    o.filter.include = cfg.get_or<std::vector<std::string>>("topics", {});
-    o.filter.exclude = cfg.get_or<std::vector<std::string>>("exclude", {});
-    o.writer.compression = cfg.get_enum_or<cs::mcap::Compression>("compression", cs::mcap::Compression::Zstd, kCompressions);
-    o.writer.compression_level = cfg.get_or<int>("compression_level", 1, cs::config::in_range(0, 22));
-    o.writer.chunk_interval_ns = cs::units::ms_to_ns(cfg.get_or<double>("chunk_interval_ms", 1000.0, cs::config::positive));
-    o.writer.chunk_size_bytes =
-        static_cast<std::uint64_t>(cfg.get_or<double>("chunk_size_kib", 1024.0, cs::config::positive) * 1024.0);
-    o.split_size_bytes =
-        static_cast<std::uint64_t>(cfg.get_or<double>("split_size_mib", 0.0, cs::config::non_negative) * 1048576.0);
-    o.split_duration_ns = cs::units::s_to_ns(cfg.get_or<double>("split_duration_s", 0.0, cs::config::non_negative));
-    o.start_paused = cfg.get_or<bool>("start_paused", false);
-    o.window_s = cfg.get_or<double>("window_s", 10.0, cs::config::positive);
-    o.reader_depth = cfg.get_or<std::int32_t>("reader_depth", 128, cs::config::in_range(1, 100000));
-    o.max_queue_bytes =
-        static_cast<std::uint64_t>(cfg.get_or<double>("max_queue_mib", 256.0, cs::config::positive) * 1048576.0);
-    o.status_interval = std::chrono::milliseconds(cfg.get_or<int>("status_interval_ms", 1000, cs::config::positive));
-    o.progress = cfg.get_or<bool>("progress", true);
+    lg::RecordOptions o = lg::read_record_options(s.config(), [&](const std::string& p) { return s.resolve_path(p); });
     s.finish_config();
     // The command line overrides the file.
     if (a.output) o.output = *a.output;
@@ -220,25 +199,7 @@ int record(const RecordArgs& a) {
 
 int replay(const ReplayArgs& a) {
   return cs::service::run(a.service, "logger", [&](cs::service::Service& s) {
-    const auto& cfg = s.config();
-    lg::ReplayOptions o;
-    if (cfg.has("file")) o.files.push_back(s.resolve_path(cfg.get<std::string>("file")).string());
-    for (const auto& f : cfg.get_or<std::vector<std::string>>("files", {})) o.files.push_back(s.resolve_path(f).string());
-    o.filter.include = cfg.get_or<std::vector<std::string>>("topics", {});
-    o.filter.exclude = cfg.get_or<std::vector<std::string>>("exclude", {});
-    if (auto m = cfg.child("remap")) {
-      for (const auto& [from, to] : m->entries()) o.remap[from] = to.as<std::string>();
-    }
-    o.rate = cfg.get_or<double>("rate", 1.0, cs::config::positive);
-    o.start_offset_s = cfg.get_or<double>("start_offset_s", 0.0, cs::config::non_negative);
-    o.duration_s = cfg.get_or<double>("duration_s", 0.0, cs::config::non_negative);
-    o.loop = cfg.get_or<bool>("loop", false);
-    o.start_paused = cfg.get_or<bool>("start_paused", false);
-    o.keyboard = cfg.get_or<bool>("keyboard", true);
-    o.wait_for_readers_s = cfg.get_or<double>("wait_for_readers_s", 0.0, cs::config::non_negative);
-    o.delay_s = cfg.get_or<double>("delay_s", 0.0, cs::config::non_negative);
-    o.linger_s = cfg.get_or<double>("linger_s", 0.5, cs::config::non_negative);
-    o.progress = cfg.get_or<bool>("progress", true);
+    lg::ReplayOptions o = lg::read_replay_options(s.config(), [&](const std::string& p) { return s.resolve_path(p); });
     s.finish_config();
     if (!a.files.empty()) o.files = a.files;
     if (!a.topics.empty()) o.filter.include = flatten(a.topics);
@@ -271,11 +232,12 @@ int replay(const ReplayArgs& a) {
 }
 
 int info(const InfoArgs& a) {
+  bool whole = true;
   for (std::size_t i = 0; i < a.files.size(); ++i) {
     if (i > 0) std::printf("\n");
-    lg::print_info(a.files[i], stdout);
+    whole = lg::print_info(a.files[i], stdout) && whole;
   }
-  return cs::exit_code::kOk;
+  return whole ? cs::exit_code::kOk : cs::exit_code::kData;
 }
 
 int export_command(const cs::cli::App& app, const ExportArgs& a) {
