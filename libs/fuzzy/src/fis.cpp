@@ -1,7 +1,11 @@
 // MATLAB Fuzzy Logic Toolbox .fis files, the Mamdani subset: reader.
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <optional>
+#include <span>
+#include <string>
+#include <vector>
 #include <stdexcept>
 #include <type_traits>
 
@@ -82,6 +86,20 @@ Term parse_mf(const Reader& rd, std::string_view key, std::string_view v) {
             " is not supported (supported: trimf, trapmf, linzmf, linsmf)");
   }
   return {name, rd.checked([&] { return MembershipFunction::make(shape, p); })};
+}
+
+// A trapmf whose flat top runs past the whole universe on one side is a
+// shoulder there (how fis_term writes one): read it back as that shape.
+Term as_shoulder(Term t, double min, double max) {
+  using S = MembershipFunction::Shape;
+  if (t.mf.shape() != S::Trapezoid) return t;
+  const auto p = t.mf.parameters();
+  if (p[0] == p[1] && p[1] < min && p[2] < p[3]) {
+    t.mf = MembershipFunction::make(S::LeftShoulder, std::vector<double>{p[2], p[3]});
+  } else if (p[2] == p[3] && p[2] > max && p[0] < p[1]) {
+    t.mf = MembershipFunction::make(S::RightShoulder, std::vector<double>{p[0], p[1]});
+  }
+  return t;
 }
 
 }  // namespace
@@ -234,7 +252,7 @@ EngineSpec parse_fis(std::string_view source, const std::string& file) {
         rd.line = v.mfs.rbegin()->second.first;
         rd.fail("MF" + std::to_string(v.mfs.rbegin()->first) + " is beyond NumMFs=" + std::to_string(*v.num_mfs));
       }
-      for (auto& [m, lt] : v.mfs) var.terms.push_back(lt.second);
+      for (auto& [m, lt] : v.mfs) var.terms.push_back(as_shoulder(lt.second, var.min, var.max));
       rd.line = v.line;
       if constexpr (std::is_same_v<decltype(var), OutputVariable>) {
         // MATLAB: an output no rule fires for is the midpoint of its range.
@@ -303,6 +321,114 @@ EngineSpec parse_fis(std::string_view source, const std::string& file) {
   rd.line = 0;
   rd.checked([&] { validate(spec); });
   return spec;
+}
+
+}  // namespace chassis::fuzzy
+
+// ---- the writer --------------------------------------------------------------
+
+namespace chassis::fuzzy {
+namespace {
+
+std::string fis_numbers(std::span<const double> p) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < p.size(); ++i) s += (i ? " " : "") + text::number(p[i]);
+  return s + "]";
+}
+
+// Shoulders go out as trapmf reaching one universe width past the range:
+// linzmf/linsmf are newer than what fuzzylite's .fis importer knows, and a
+// trapezoid is read the same by every tool on the whole universe.
+std::string fis_term(const Term& t, double min, double max) {
+  using S = MembershipFunction::Shape;
+  const auto p = t.mf.parameters();
+  const double width = max - min;
+  std::string type;
+  std::vector<double> q(p.begin(), p.end());
+  switch (t.mf.shape()) {
+    case S::Triangle: type = "trimf"; break;
+    case S::Trapezoid: type = "trapmf"; break;
+    case S::LeftShoulder:
+      type = "trapmf";
+      q = {std::min(min, p[0]) - width, std::min(min, p[0]) - width, p[0], p[1]};
+      break;
+    case S::RightShoulder:
+      type = "trapmf";
+      q = {p[0], p[1], std::max(max, p[1]) + width, std::max(max, p[1]) + width};
+      break;
+    case S::Rectangle:
+      type = "trapmf";
+      q = {p[0], p[0], p[1], p[1]};
+      break;
+    case S::Points:
+      throw std::invalid_argument("term " + text::quoted(t.name) + " (" + t.mf.describe() +
+                                  "): .fis has no piecewise-linear 'points' shape");
+  }
+  return "'" + t.name + "':'" + type + "'," + fis_numbers(q);
+}
+
+template <class Var>
+std::string fis_variable(std::string_view kind, std::size_t k, const Var& v) {
+  std::string s = "[" + std::string(kind) + std::to_string(k + 1) + "]\n";
+  s += "Name='" + v.name + "'\n";
+  s += "Range=[" + text::number(v.min) + " " + text::number(v.max) + "]\n";
+  s += "NumMFs=" + std::to_string(v.terms.size()) + "\n";
+  for (std::size_t m = 0; m < v.terms.size(); ++m) s += "MF" + std::to_string(m + 1) + "=" + fis_term(v.terms[m], v.min, v.max) + "\n";
+  return s + "\n";
+}
+
+template <class Var>
+int term_number(const Var& v, const std::string& name) {
+  for (std::size_t i = 0; i < v.terms.size(); ++i) {
+    if (v.terms[i].name == name) return static_cast<int>(i) + 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+std::string to_fis(const EngineSpec& spec) {
+  validate(spec);
+  for (const auto& o : spec.outputs) {
+    if (o.defuzzifier != Defuzzifier::Centroid) {
+      throw std::invalid_argument("output " + text::quoted(o.name) +
+                                  " uses the squared-weight centroid (paper eq. 8), which .fis cannot express; "
+                                  "export a copy with Defuzzifier::Centroid");
+    }
+  }
+  std::string name = spec.name;
+  for (char& c : name) {
+    if (c == '\'' || c == '\n' || c == '\r') c = '_';
+  }
+  std::string s = "[System]\nName='" + name + "'\nType='mamdani'\nVersion=2.0\n";
+  s += "NumInputs=" + std::to_string(spec.inputs.size()) + "\n";
+  s += "NumOutputs=" + std::to_string(spec.outputs.size()) + "\n";
+  s += "NumRules=" + std::to_string(spec.rules.size()) + "\n";
+  s += "AndMethod='min'\nOrMethod='max'\nImpMethod='min'\nAggMethod='max'\nDefuzzMethod='centroid'\n\n";
+  for (std::size_t i = 0; i < spec.inputs.size(); ++i) s += fis_variable("Input", i, spec.inputs[i]);
+  for (std::size_t i = 0; i < spec.outputs.size(); ++i) s += fis_variable("Output", i, spec.outputs[i]);
+  s += "[Rules]\n";
+  for (const auto& r : spec.rules) {
+    std::string line;
+    for (const auto& in : spec.inputs) {
+      int k = 0;
+      for (const auto& a : r.antecedents) {
+        if (a.input == in.name) k = term_number(in, a.term) * (a.negated ? -1 : 1);
+      }
+      line += (line.empty() ? "" : " ") + std::to_string(k);
+    }
+    line += ",";
+    for (const auto& out : spec.outputs) {
+      int k = 0;
+      for (const auto& c : r.consequents) {
+        if (c.output == out.name) k = term_number(out, c.term);
+      }
+      line += " " + std::to_string(k);
+    }
+    line += " (" + text::number(r.weight) + ") : " + (r.connective == Connective::And ? "1" : "2");
+    s += line + "\n";
+  }
+  return s;
 }
 
 }  // namespace chassis::fuzzy
