@@ -40,6 +40,8 @@ add_dependencies(closed_loop_test sim distributor fuzzy_pid)
 chassis_test(fuzzy_pid_imu_service_test SOURCES fuzzy_pid_imu_test.cpp LIBS chassis::service chassis::core chassis::test_support
              LABELS integration RUN_SERIAL)
 add_dependencies(fuzzy_pid_imu_service_test sim fuzzy_pid)
+chassis_test(campaign_tool_test SOURCES campaign_tool_test.cpp LIBS chassis::config chassis::test_support LABELS integration)
+add_dependencies(campaign_tool_test chassis-campaign)
 chassis_test(operator_chain_test SOURCES operator_chain_test.cpp
              LIBS chassis::service chassis::kinematics chassis::test_support LABELS integration)
 add_dependencies(operator_chain_test teleop planner)
@@ -65,6 +67,13 @@ add_dependencies(experiments_test chassis-experiment)
 chassis_test(stack_safety_test SOURCES stack_safety_test.cpp LIBS chassis::service chassis::core chassis::test_support
              LABELS integration RUN_SERIAL)
 add_dependencies(stack_safety_test sim distributor fuzzy_pid planner teleop)
+# Who may release an e-stop, over real participants of both vendors.
+chassis_test(estop_authority_test SOURCES estop_authority_test.cpp LIBS chassis::service chassis::test_support
+             LABELS integration)
+# Issue 11's findings through the whole stack: the CI subset of tools/faults.
+chassis_test(fault_injection_test SOURCES fault_injection_test.cpp LIBS chassis_faults chassis::test_support
+             LABELS integration TIMEOUT 900 RUN_SERIAL)
+add_dependencies(fault_injection_test chassis-launch sim distributor fuzzy_pid planner teleop)
 
 # Deployment: every shipped file checks on every host; health reports,
 # chassis-status and clock offsets on one machine (tests/netns: several).

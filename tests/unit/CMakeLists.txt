@@ -33,10 +33,12 @@ chassis_test(fuzzy_pid_test SOURCES fuzzy_pid_test.cpp LIBS chassis::control cha
 target_compile_definitions(fuzzy_pid_test PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 chassis_test(fuzzy_pid_controller_test SOURCES fuzzy_pid_controller_test.cpp LIBS chassis_fuzzy_pid chassis::config chassis::test_support
              chassis::counting_allocator)
+chassis_test(campaign_test SOURCES campaign_test.cpp LIBS chassis_campaign sim_frontend chassis::test_support)
 chassis_test(fuzzy_pid_imu_test SOURCES fuzzy_pid_imu_test.cpp LIBS chassis_fuzzy_pid chassis::config chassis::test_support
              chassis::counting_allocator)
 chassis_test(fuzzy_pid_latch_test SOURCES fuzzy_pid_latch_test.cpp LIBS chassis_fuzzy_pid chassis::config chassis::test_support
-             chassis::counting_allocator)
+             chassis::counting_allocator chassis::service)
+chassis_test(fuzzy_pid_windup_test SOURCES fuzzy_pid_windup_test.cpp LIBS chassis_fuzzy_pid chassis::config chassis::test_support)
 chassis_test(dds_vendor_config_test SOURCES dds_vendor_config_test.cpp LIBS chassis::dds)
 target_compile_definitions(dds_vendor_config_test PRIVATE CHASSIS_TEST_DEPLOY_DIR="${CHASSIS_DEPLOY_DIR}")
 chassis_test(dds_fastdds_profiles_test SOURCES dds_fastdds_profiles_test.cpp LIBS chassis::dds)
@@ -53,6 +55,7 @@ chassis_test(deploy_can_test SOURCES deploy_can_test.cpp LIBS chassis::config ch
 chassis_test(config_ranges_test SOURCES config_ranges_test.cpp LIBS chassis_planner chassis_fuzzy_pid chassis::canopen)
 target_compile_definitions(config_ranges_test PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 chassis_test(experiment_analysis_test SOURCES experiment_analysis_test.cpp LIBS chassis_experiment)
+chassis_test(input_rules_test SOURCES input_rules_test.cpp LIBS chassis::service chassis::test_support)
 
 # Deployment over several computers (tools/launcher, tools/status).
 chassis_test(deployment_test SOURCES deployment_test.cpp LIBS chassis_launcher chassis::test_support)

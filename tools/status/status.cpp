@@ -49,6 +49,13 @@ std::string service_of(const std::string& source) {
   return at == std::string::npos ? source : source.substr(0, at);
 }
 
+// What a service up and reporting holds the vehicle for ("restarted,
+// waiting for reset"): the operator's next step, shown under its row.
+void add_holding(ServiceRow& row, const Heard<msg::ServiceStatus>* own, bool fresh) {
+  if (row.verdict != Verdict::Up || own == nullptr || !fresh || own->msg.holding.empty()) return;
+  row.holding = own->msg.holding.str();
+}
+
 // "bridge@local :8765: 2 clients, 14 channels (3 read), sent 5120, dropped 312
 // (chassis/wheel_state 300, chassis/odometry 12; 127.0.0.1:41234 312)".
 std::string bridge_line(const std::string& source, const msg::BridgeStatus& b) {
@@ -135,6 +142,7 @@ ServiceRow judge(const std::string& name, const std::string& host, const Observe
         break;
     }
     if (row.verdict != Verdict::Up && row.verdict != Verdict::Starting) row.up_s = -1;
+    add_holding(row, own, own_fresh);
     return row;
   }
 
@@ -157,6 +165,7 @@ ServiceRow judge(const std::string& name, const std::string& host, const Observe
     row.verdict = Verdict::Down;
     row.state = "stopping";
   }
+  add_holding(row, own, own_fresh);
   return row;
 }
 
@@ -310,6 +319,7 @@ std::string render(const Report& r, bool color) {
                     s.state.substr(0, 40).c_str(), pid.c_str(), duration(s.up_s).c_str(), restarts.c_str(),
                     s.vendor.empty() ? "-" : s.vendor.c_str(), s.loop.c_str());
       if (!s.expected) out += "    (not in the deployment)\n";
+      if (!s.holding.empty()) out += format("    %sholds the vehicle: %s%s\n", yellow, s.holding.c_str(), off);
     }
     for (const auto& d : h.diagnostics) out += "  " + d + "\n";
   }

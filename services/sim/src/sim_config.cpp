@@ -33,6 +33,7 @@ Settings read_settings(const config::Node& cfg, const Resolve& resolve) {
     out.plant.geometry = vehicle.geometry;
     out.plant.inertia = vehicle.inertia;
     out.vehicle_max_wheel_speed_radps = vehicle.max_wheel_speed_radps;
+    out.limits = service::InputLimits::from_vehicle(vehicle);
     out.vehicle_name = vehicle.name;
   }
   out.plant.drive = load_drive(resolve, cfg.at("drive"));
@@ -59,7 +60,14 @@ Settings read_settings(const config::Node& cfg, const Resolve& resolve) {
   out.plant.chassis = plant::read_chassis(plant);
   out.plant.encoder = plant::read_encoder(cfg.at("encoder"));
   // Off unless the file says otherwise: the paper's nominal vehicle.
-  if (auto d = cfg.child("disturbances")) plant::read_disturbances(*d, out.plant.disturbances, out.plant.chassis);
+  // One section, or several applied in turn (a vehicle's, then a scenario's).
+  if (auto d = cfg.child("disturbances")) {
+    if (d->is_sequence()) {
+      for (const auto& part : d->items()) plant::read_disturbances(part, out.plant.disturbances, out.plant.chassis);
+    } else {
+      plant::read_disturbances(*d, out.plant.disturbances, out.plant.chassis);
+    }
+  }
   if (auto imu = cfg.child("imu")) {
     out.plant.imu = plant::read_imu(*imu);
     if (out.plant.imu.enabled) {
