@@ -33,7 +33,9 @@ void read_struct(const json& j, T& m, const std::string& path, std::string_view 
     if (name != skip) read_value(*it, field, path.empty() ? std::string(name) : path + "." + std::string(name));
   });
   if (known == j.size()) return;
-  for (const auto& [key, value] : j.items()) {
+  for (const auto& item : j.items()) {
+    // A named copy, not a structured binding: clang before 16 refuses a lambda that captures a binding.
+    const std::string& key = item.key();
     bool is_field = false;
     msg::visit_fields(m, [&](std::string_view name, auto&) { is_field = is_field || name == key; });
     if (!is_field) fail((path.empty() ? "" : path + ": ") + "'" + key.substr(0, 64) + "' is not a field of " + std::string(msg::TypeTraits<T>::name));

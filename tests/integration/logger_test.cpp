@@ -147,7 +147,8 @@ TEST_F(Logger, RecordsTypesItDoesNotKnowAndInfoAndExportWork) {
     EXPECT_GT(r.statistics().channel_message_counts.at(unk->id), 50u);
     EXPECT_EQ(r.schemas().size(), msg::kTopicTypes.size());
     // The stack's types as OMG IDL, the ROS types (idl/ros) as ROS tools write them.
-    for (const auto& [id, s] : r.schemas()) {
+    for (const auto& entry : r.schemas()) {
+      const auto& s = entry.second;  // not a structured binding: clang before 16 cannot capture one
       const auto* t = std::find_if(msg::kTopicTypes.begin(), msg::kTopicTypes.end(),
                                    [&](const auto& k) { return k.name == s.name || k.ros_name == s.name; });
       ASSERT_NE(t, msg::kTopicTypes.end()) << s.name;

@@ -244,13 +244,19 @@ Deployment load_deployment(const std::filesystem::path& file, const std::filesys
     specs.erase(it);
   }
 
-  for (const auto& [name, path] : overrides.config) {
+  // Named copies rather than structured bindings: clang before 16 (the fuzz build) refuses a lambda
+  // that captures a binding.
+  for (const auto& entry : overrides.config) {
+    const auto& name = entry.first;
+    const auto& path = entry.second;
     auto it = std::find_if(specs.begin(), specs.end(), [&](const ServiceSpec& x) { return x.name == name; });
     if (it == specs.end()) throw std::runtime_error("--config-for " + name + ": no enabled service of that name");
     if (!std::filesystem::exists(path)) throw std::runtime_error("--config-for " + name + ": no file " + path.string());
     it->config = std::filesystem::absolute(path);
   }
-  for (const auto& [name, extra] : overrides.args) {
+  for (const auto& entry : overrides.args) {
+    const auto& name = entry.first;
+    const auto& extra = entry.second;
     auto it = std::find_if(specs.begin(), specs.end(), [&](const ServiceSpec& x) { return x.name == name; });
     if (it == specs.end()) throw std::runtime_error("--arg-for " + name + ": no enabled service of that name");
     it->args.insert(it->args.end(), extra.begin(), extra.end());
