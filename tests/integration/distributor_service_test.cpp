@@ -37,7 +37,7 @@ TEST(DistributorService, WrongTypeNamesFileLineAndKey) {
   const auto cfg = dir.write("distributor.yaml", config_text("fast"));
   Process p({testing::bin("distributor"), "--config", cfg}, testing::isolate_dds().env());
   EXPECT_EQ(p.wait(20s), exit_code::kConfig) << p.output();
-  EXPECT_NE(p.output().find(cfg + ":3: limits.max_speed_mps: expected a number > 0, got 'fast'"), std::string::npos)
+  EXPECT_NE(p.output().find(cfg + ":3: limits.max_speed_mps: expected a number in [0.01, 5], got 'fast'"), std::string::npos)
       << p.output();
 }
 

@@ -46,8 +46,8 @@ void read_fuzzy(const Node& node, FuzzyTuning& f) {
   // rule fires (an FLL file's `default: nan`, as fuzzylite and QtFuzzyLite
   // export them): said in the configuration, and said again in a warning.
   fuzzy::LoadOptions options;
-  if (const auto d = node.find<double>("no_rule_default")) {
-    if (!std::isfinite(*d)) node.at("no_rule_default").fail("expected a finite number");
+  // A gain change (the outputs' universes are within ±1000 on every shipped rule base).
+  if (const auto d = node.find<double>("no_rule_default", config::in_range(-1000.0, 1000.0))) {
     options.no_rule_default = *d;
   }
   fuzzy::Engine engine = [&] {
