@@ -13,10 +13,12 @@ ignored), outside fenced code blocks in Markdown:
              in the tree (it begins with one of the tree's top-level folders;
              in code, a .md path anywhere on the line): the file exists,
              relative to the file that names it or to the root; and nothing
-             names a document outside the tree (/work/..., ../shared/...)
+             names a document outside the tree (a relative path that climbs
+             above the root, or an absolute path to a document)
   sections   "FILE.md §N" (the path in backticks or a link, or bare): FILE
              has a heading numbered N ("## 6. ...", "### 6.2 ..."); and no
-             "design §N" at all, the design document lives in docs/
+             section citation of an unnamed design document: the design
+             lives in docs/architecture.md
   headers    a header named in a README (`chassis/rt/clock.hpp`, `bus.hpp`):
              it exists in the README's folder, or in the tree under that path
 
@@ -48,7 +50,10 @@ PATH_SUFFIXES = ("md", "yaml", "yml", "hpp", "cpp", "h", "py", "sh", "idl", "jso
 
 COMMENT = {".cpp": "//", ".hpp": "//", ".h": "//", ".c": "//", ".js": "//", ".mjs": "//", ".py": "#", ".sh": "#",
            ".cmake": "#", ".txt": "#", ".yaml": "#", ".yml": "#", ".idl": "//", ".fll": "#"}
-OUTSIDE = re.compile(r"(?<![\w.-])(/work/[\w./-]*[\w/]|(?:\.\./)+shared/(?:[\w./-]*[\w/])?)")
+# Candidates for "outside the tree": relative paths that climb (kept only if
+# they climb above the root, see outside()) and absolute paths to documents.
+CLIMBING = re.compile(r"(?<![\w.-])((?:\.\./)+[\w.-]+(?:/[\w.-]+)*)")
+ABSOLUTE_DOC = re.compile(r"(?<![\w.:/-])(/(?:[\w.-]+/)+[\w.-]+\.(?:md|pdf|tex|docx?))(?![\w/])")
 LINK = re.compile(r"\]\(([^)\s]+)\)")
 PATH = re.compile(r"(?<![\w/.$<>{}*-])((?:\.\./|\./)*(?:[\w.-]+/)+[\w.-]+\.(?:%s))(?![\w/])" % "|".join(PATH_SUFFIXES))
 SECTION = re.compile(r"((?:\.\./|\./)*(?:[\w.-]+/)*[\w.-]+\.md)[`)\]]*,?\s*§\s?(\d+(?:\.\d+)*)")
@@ -56,6 +61,15 @@ DESIGN = re.compile(r"\bdesign\s*§\s?\d", re.IGNORECASE)
 HEADER = re.compile(r"`((?:[\w.-]+/)*[\w.-]+\.(?:hpp|h))`")
 HEADING = re.compile(r"^(#{1,6})\s+(.*?)\s*#*\s*$")
 NUMBERED = re.compile(r"^(\d+(?:\.\d+)*)[.\s]")
+
+
+def outside(rel, text):
+    """The paths in text that leave the tree: climbing above the root from the
+    folder of the file rel (a path relative to the root), or absolute."""
+    depth = len(Path(rel).parent.parts)
+    found = [m.group(1) for m in CLIMBING.finditer(text)
+             if len(re.match(r"(?:\.\./)+", m.group(1)).group(0)) // 3 > depth]
+    return found + [m.group(1) for m in ABSOLUTE_DOC.finditer(text)]
 
 
 def tree_files(root: Path) -> list[str]:
@@ -156,15 +170,15 @@ def check_file(tree: Tree, rel: str, problems: list[str]) -> None:
             marker = COMMENT.get(Path(rel).suffix, "#" if Path(rel).name == "CMakeLists.txt" else None)
             at = line.find(marker) if marker else -1
             prose = line[at:] if at >= 0 else ""
-        for m in OUTSIDE.finditer(line):
-            bad(n, f"names '{m.group(1)}', outside the tree: the project cites only what is in it")
+        for path in outside(rel, line):
+            bad(n, f"names '{path}', outside the tree: the project cites only what is in it")
         for path in PATH.findall(prose if md else line):
             # Paths relative to something else than this file (a configuration
             # value's "../vehicles/x.yaml") are not references; .md ones are.
             in_prose = path in prose
             first = Path(path).parts[0]
             checked = path.endswith(".md") or (in_prose and first in tree.top and not path.startswith(("./", "../")))
-            if checked and not OUTSIDE.search(path) and tree.resolve(rel, path) is None:
+            if checked and not outside(rel, path) and tree.resolve(rel, path) is None:
                 bad(n, f"names '{path}', which is not in the tree")
         if DESIGN.search(line):
             bad(n, "cites a design document by section; the design is docs/architecture.md")
@@ -206,7 +220,7 @@ def self_test() -> int:
                             "```\n[not a link](nowhere.md)\n```\n",
         "libs/x/src/x.cpp": "// see docs/a.md §1 and docs/a.md §2 and docs/missing.md, design §4\n"
                             "const char* f = \"libs/none.yaml\";  // a value, not a reference\n"
-                            "// ../shared/notes/x.md\n",
+                            "// ../../../../notes/x.md and ../include/chassis/x/good.hpp\n",
         "README.md": "[gone](docs/gone.md) `docs/a.md` §1\n",
     }
     expected = {
@@ -215,7 +229,7 @@ def self_test() -> int:
         "libs/x/src/x.cpp:1: 'docs/a.md §2'",
         "libs/x/src/x.cpp:1: names 'docs/missing.md'",
         "libs/x/src/x.cpp:1: cites a design document",
-        "libs/x/src/x.cpp:3: names '../shared/notes/x.md', outside the tree",
+        "libs/x/src/x.cpp:3: names '../../../../notes/x.md', outside the tree",
         "README.md:1: link to 'docs/gone.md'",
     }
     with tempfile.TemporaryDirectory() as d:
