@@ -126,8 +126,11 @@ int capture(const std::string& prefix, int for_ms) {
   auto p = participant();
   std::mutex m;
   std::map<std::string, std::unique_ptr<dds::RawReader>> readers;  // by topic
-  std::map<std::string, std::string> pending;                      // topic -> type, to subscribe
-  std::map<std::string, dds::Qos> pending_qos;
+  struct Wanted {
+    std::string type;
+    dds::Qos qos;
+  };
+  std::map<std::string, Wanted> pending;  // topic -> what to subscribe with
   p.watch_discovery([&](const dds::DiscoveredEndpoint& e) {
     if (e.topic.rfind(prefix, 0) != 0) return;
     const auto& q = e.qos;
@@ -142,25 +145,23 @@ int capture(const std::string& prefix, int for_ms) {
     if (e.kind != dds::DiscoveredEndpoint::Kind::Writer || !e.alive) return;
     std::lock_guard lock(m);
     if (!readers.contains(e.topic) && !pending.contains(e.topic)) {
-      pending[e.topic] = e.type_name;
       // As requested by a ROS subscriber: what the writer offers, keep-last 100.
-      pending_qos[e.topic] = dds::Qos{q.reliability, q.durability, 100, {}, {}};
+      pending[e.topic] = {e.type_name, dds::Qos{q.reliability, q.durability, 100, {}, {}}};
     }
   });
   say("ready");
   const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(for_ms);
   while (!g_stop && std::chrono::steady_clock::now() < end) {
-    std::map<std::string, std::string> todo;
-    std::map<std::string, dds::Qos> todo_qos;
+    std::map<std::string, Wanted> discovered;
     {
       std::lock_guard lock(m);
-      todo.swap(pending);
-      todo_qos.swap(pending_qos);
+      discovered.swap(pending);
     }
     // Readers are made here, not in the discovery callback (the vendor's thread).
-    for (const auto& [topic, type] : todo) {
+    for (const auto& [topic, wanted] : discovered) {
+      const std::string& type = wanted.type;
       auto r = std::make_unique<dds::RawReader>(
-          p, topic, type, todo_qos[topic],
+          p, topic, type, wanted.qos,
           [topic = topic, type = type](std::span<const std::uint8_t> cdr, const dds::SampleInfo& i) {
             say("{\"topic\":" + json_string(topic) + ",\"type\":" + json_string(type) +
                 ",\"t_ns\":" + std::to_string(i.receive_stamp_ns) + ",\"cdr\":\"" + hex(cdr) + "\"}");
