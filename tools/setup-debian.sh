@@ -37,8 +37,15 @@ for p in "${packages[@]}"; do
   fi
 done
 
+# Node.js and npm run the tests' reference clients (tests/js: the Foxglove
+# WebSocket client, the ROS 2 and MCAP decoders, the browser driver). Asked for
+# by command, not by package: a machine may carry another build of Node.js
+# that brings its own npm, and installing Debian's over it would conflict.
+command -v node >/dev/null 2>&1 || missing+=(nodejs)
+command -v npm >/dev/null 2>&1 || missing+=(npm)
+
 if ((${#missing[@]} == 0)); then
-  echo "setup: all ${#packages[@]} Debian packages present"
+  echo "setup: all ${#packages[@]} Debian packages present, and Node.js with npm"
   exit 0
 fi
 
