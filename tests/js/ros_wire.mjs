@@ -192,11 +192,12 @@ try {
   check(js && JSON.stringify(js.name) === JSON.stringify(joints) && js.position.length === 4 && js.velocity.length === 4 &&
           js.effort.length === 0,
         `joint_states: ${joints.join(", ")} with position and velocity`);
-  check(latest("rt/estop")?.value.data === false, "estop: std_msgs/Bool false (released), latched");
+  // Before the ROS user's first reset the stack holds its start latch: the e-stop is engaged.
+  check(latest("rt/estop")?.value.data === true, "estop: std_msgs/Bool true (the start latch, before any reset), latched");
   await waitFor(() => diagnosticsSince(0).some((s) => s.name.startsWith("chassis: planner@")), 5);
   const health = diagnosticsSince(0).filter((s) => s.name.startsWith("chassis: "));
   check(health.some((s) => s.name.startsWith("chassis: planner@") && s.level === 0 && s.message === "ready") &&
-          health.some((s) => s.name === "chassis: e-stop" && s.level === 0),
+          health.some((s) => s.name === "chassis: e-stop" && s.level > 0),
         "diagnostics: services' health and the e-stop as DiagnosticStatus");
 
   // ---- 3. the operator's reset, then cmd_vel drives the vehicle -------------
