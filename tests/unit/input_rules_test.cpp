@@ -8,6 +8,7 @@
 
 #include "chassis/config/config.hpp"
 #include "chassis/service/authority.hpp"
+#include "chassis/service/door.hpp"
 #include "chassis/service/validate.hpp"
 #include "chassis/service/vehicle.hpp"
 #include "chassis/testing/process.hpp"
@@ -130,6 +131,56 @@ TEST(InputRules, BodySetpointAndOperatorInput) {
   in.vy_mps = 0;
   in.mode = static_cast<msg::DriveMode>(-1);
   EXPECT_EQ(check(in, l)->key, "operator_input.mode");
+}
+
+TEST(Door, PassesAValidInputAndNothingOfARefusedOneButItsEStop) {
+  const auto l = table1();
+  msg::OperatorInput in{};
+  in.input = msg::InputSource::Ros;
+  in.mode = msg::DriveMode::Omni;
+  in.direct_velocity = true;
+  in.deadman = true;
+  in.vx_mps = 0.5;
+  auto v = at_the_door(in, l);
+  ASSERT_TRUE(v.pass.has_value());
+  EXPECT_FALSE(v.refusal);
+  EXPECT_EQ(v.pass->vx_mps, 0.5);
+
+  // 50 m/s: refused, and nothing at all is passed on (not a clamped 3.15).
+  in.vx_mps = 50;
+  v = at_the_door(in, l);
+  ASSERT_TRUE(v.refusal.has_value());
+  EXPECT_EQ(v.refusal->key, "operator_input.velocity_range");
+  EXPECT_FALSE(v.pass.has_value());
+  in.vx_mps = kNan;
+  v = at_the_door(in, l);
+  EXPECT_EQ(v.refusal->key, "operator_input.not_finite");
+  EXPECT_FALSE(v.pass.has_value());
+
+  // The same with the e-stop pressed: the press alone goes on, at neutral,
+  // and meets the rule itself.
+  in.estop = true;
+  in.reset = true;
+  in.stick_x = 0.7;
+  v = at_the_door(in, l);
+  EXPECT_EQ(v.refusal->key, "operator_input.not_finite");
+  ASSERT_TRUE(v.pass.has_value());
+  EXPECT_TRUE(v.pass->estop);
+  EXPECT_FALSE(v.pass->deadman);
+  EXPECT_FALSE(v.pass->reset);
+  EXPECT_FALSE(v.pass->direct_velocity);
+  EXPECT_EQ(v.pass->vx_mps, 0.0);
+  EXPECT_EQ(v.pass->stick_x, 0.0);
+  EXPECT_EQ(v.pass->input, msg::InputSource::Ros);
+  EXPECT_EQ(v.pass->mode, msg::DriveMode::Idle);
+  EXPECT_FALSE(check(*v.pass, l));
+  // An input that is no InputSource at all: its stop says none.
+  in.input = static_cast<msg::InputSource>(99);
+  v = at_the_door(in, l);
+  EXPECT_EQ(v.refusal->key, "operator_input.source");
+  ASSERT_TRUE(v.pass.has_value());
+  EXPECT_EQ(v.pass->input, msg::InputSource::None);
+  EXPECT_FALSE(check(*v.pass, l));
 }
 
 TEST(InputRules, WheelStateAndOdometry) {
