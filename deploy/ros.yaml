@@ -18,6 +18,10 @@ defaults:
   ready_timeout_ms: 20000
   stop_timeout_ms: 3000
 
+# The operator console is the adapter: its resets release the start latches
+# and the e-stop, and only its OperatorInput drives (docs/safety.md).
+operators: [ros_adapter]
+
 services:
   sim:                          # the vehicle: four Curtis 1236 drives and the chassis
     host: local

@@ -5,6 +5,7 @@
 namespace: ""                 # ROS namespace of the relative topic names below, e.g. /robot1
 # ros_domain: 0               # ROS's DDS domain; unset: ROS_DOMAIN_ID, else the stack's domain
 hardware_id: chassis          # diagnostic_msgs/DiagnosticStatus.hardware_id
+vehicle: ../vehicles/table1.yaml  # its ranges bound what an OperatorInput may ask at the door (unset: none)
 
 cmd_vel:                      # the operator: Nav2's controller, teleop_twist_joy, teleop_twist_keyboard
   enabled: true

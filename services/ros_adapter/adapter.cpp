@@ -70,6 +70,7 @@ Config read_config(const config::Node& root) {
   if (auto d = root.find<std::uint32_t>("ros_domain", config::in_range(0u, 232u))) c.ros_domain = *d;
   c.ros_vendor_config = root.get_or<std::string>("ros_vendor_config", "");
   c.hardware_id = root.get_or<std::string>("hardware_id", c.hardware_id);
+  c.vehicle = root.get_or<std::string>("vehicle", "");
 
   config::Node empty = config::Node::parse("{}", "(defaults)");
   const std::string& ns = c.ros_namespace;

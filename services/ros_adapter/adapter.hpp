@@ -25,6 +25,9 @@ struct Config {
   std::optional<std::uint32_t> ros_domain;  // unset: ROS_DOMAIN_ID, else the stack's domain
   std::string ros_vendor_config;   // vendor XML for the ROS participant; "" = the stack's
   std::string hardware_id = "chassis";
+  // The vehicle file whose ranges bound an OperatorInput's velocities at the
+  // adapter's door (service::InputLimits::from_vehicle); "" = none.
+  std::string vehicle;
 
   bool cmd_vel_enabled = true;
   bool cmd_vel_stamped = false;    // geometry_msgs/TwistStamped instead of Twist

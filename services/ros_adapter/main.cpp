@@ -11,9 +11,11 @@
 #include "chassis/core/exit_code.hpp"
 #include "chassis/core/units.hpp"
 #include "chassis/core/log.hpp"
+#include "chassis/service/door.hpp"
 #include "chassis/service/estop.hpp"
 #include "chassis/service/service.hpp"
 #include "chassis/service/topics.hpp"
+#include "chassis/service/vehicle.hpp"
 #include "convert.hpp"
 
 namespace cs = chassis;
@@ -65,6 +67,14 @@ int main(int argc, char** argv) {
   return cs::service::run(argc, argv, "ros_adapter", "ROS 2 on the wire: cmd_vel/joy in; odom, tf, joint_states, diagnostics out",
                           [](cs::service::Service& s) {
     const ra::Config c = ra::read_config(s.config());
+    // OperatorInput's door rule (validate.hpp) with the vehicle's ranges, as
+    // the planner applies it; without a vehicle file, finiteness, stick
+    // ranges and enums only (the planner's limits still apply behind it).
+    cs::service::InputLimits limits;
+    if (!c.vehicle.empty()) {
+      limits = cs::service::InputLimits::from_vehicle(
+          cs::service::load_vehicle(cs::config::Node::load_file(s.resolve_path(c.vehicle))));
+    }
     s.finish_config();
     auto& stack = s.participant();
     cs::dds::Participant ros(ros_participant_options(s, c, stack));
@@ -75,14 +85,29 @@ int main(int argc, char** argv) {
     // ---- in: the operator -------------------------------------------------
     std::mutex input_mutex;  // the OperatorInput writer and the Joy state
     auto operator_input = cs::topics::writer(stack, cs::topics::operator_input);
+    // Everything the adapter writes goes through the door first: a refused
+    // input is never published (an e-stop press in it still is, alone).
+    auto publish = [&](cs::msg::OperatorInput in, const char* what) {
+      in.header.source = stack.name();  // the writer stamps it too; the refusal names it
+      const auto door = cs::service::at_the_door(in, limits);
+      if (door.refusal) {
+        s.diagnose(cs::msg::DiagnosticLevel::Error, door.refusal->key, 0, "%s: %s", what, door.refusal->message.c_str());
+      }
+      if (!door.pass) return !door.refusal;
+      cs::msg::OperatorInput out = *door.pass;
+      if (!operator_input.write(out)) {
+        cs::log::warn("%s: OperatorInput not written", what);
+        return false;
+      }
+      return !door.refusal;
+    };
     auto pass_on = [&](const ra::Converted& r, const char* what) {
       if (r.refusal) {
         s.diagnose(cs::msg::DiagnosticLevel::Error, r.refusal->key, 0, "%s", r.refusal->message.c_str());
         return;
       }
       if (r.notice) s.diagnose(cs::msg::DiagnosticLevel::Warn, r.notice->key, 0, "%s", r.notice->message.c_str());
-      cs::msg::OperatorInput in = *r.input;
-      if (!operator_input.write(in)) cs::log::warn("%s: OperatorInput not written", what);
+      publish(*r.input, what);
     };
     cs::dds::Reader<ra::ros::Twist> twist_reader;
     cs::dds::Reader<ra::ros::TwistStamped> twist_stamped_reader;
@@ -117,7 +142,7 @@ int main(int argc, char** argv) {
         if (!b.data) return;
         std::lock_guard lock(input_mutex);
         bool sent = true;
-        for (cs::msg::OperatorInput in : ra::reset_press()) sent = operator_input.write(in) && sent;
+        for (const cs::msg::OperatorInput& in : ra::reset_press()) sent = publish(in, "reset") && sent;
         // Seen on /diagnostics too: the ROS user learns the press arrived.
         if (sent) {
           s.diagnose(cs::msg::DiagnosticLevel::Info, "reset.pressed", 0, "reset pressed on %s", c.reset.ros_name.c_str());

@@ -60,7 +60,10 @@ TEST_P(RosAdapterWire, ARosUserDrivesAndSeesTheVehicle) {
   // two parameters may run at once (tests use 1..200 otherwise).
   const std::uint32_t ros_domain = vendor == "fastdds" ? 221 : 222;
   testing::TempDir dir;
-  const std::string adapter_config = dir.write("ros_adapter.yaml", "ros_domain: " + std::to_string(ros_domain) + "\n");
+  // The vehicle file: its ranges are the adapter's door (absurd velocities refused there, never published).
+  const std::string adapter_config =
+      dir.write("ros_adapter.yaml", "ros_domain: " + std::to_string(ros_domain) + "\nvehicle: " +
+                                        testing::source_path("deploy/vehicles/table1.yaml") + "\n");
   const std::string recording = dir.path() + "/ros.mcap";
 
   auto stack_env = iso.env();

@@ -251,16 +251,17 @@ try {
   // ---- 5. NaN and absurd commands -------------------------------------------
   // From rest: let the wheels settle after the stop first.
   await sleep(1000);
-  for (const [name, cmd, key] of [
+  for (const [name, cmd, key, from = ""] of [
     ["NaN", [NaN, 0, 0], "cmd_vel.not_finite"],
     ["infinite yaw rate", [0, 0, Infinity], "cmd_vel.not_finite"],
-    ["1e300 m/s", [1e300, 0, 0], "operator_input.velocity_range"],
-    ["50 m/s", [50, 0, 0], "operator_input.velocity_range"],
+    // Beyond the vehicle: refused at the adapter's own door (its `vehicle:`), never published.
+    ["1e300 m/s", [1e300, 0, 0], "operator_input.velocity_range", "ros_adapter@"],
+    ["50 m/s", [50, 0, 0], "operator_input.velocity_range", "ros_adapter@"],
   ]) {
     const t0 = now();
     await stream(cmd[0], cmd[1], cmd[2], 1.0);
     await sleep(300);
-    const refusals = diagnosticsSince(t0).filter((s) => s.name.endsWith(key) && s.level === 2);
+    const refusals = diagnosticsSince(t0).filter((s) => s.name.startsWith(from) && s.name.endsWith(key) && s.level === 2);
     const during = (samples.get("rt/odom") ?? []).filter((s) => s.t >= t0).map((s) => s.value);
     const maxSpeed = Math.max(...during.map((o) => Math.hypot(o.twist.twist.linear.x, o.twist.twist.linear.y)));
     const moved = during.length ? Math.hypot(during.at(-1).pose.pose.position.x - during[0].pose.pose.position.x,

@@ -48,7 +48,7 @@ chassis_test(plant_test SOURCES plant_test.cpp LIBS chassis::plant chassis::test
 chassis_test(disturbance_test SOURCES disturbance_test.cpp LIBS chassis::plant chassis::test_support)
 chassis_test(sim_frontend_test SOURCES sim_frontend_test.cpp LIBS sim_frontend chassis::test_support)
 chassis_test(planner_test SOURCES planner_test.cpp LIBS chassis_planner chassis::test_support)
-chassis_test(ros_adapter_test SOURCES ros_adapter_test.cpp LIBS chassis_ros_adapter)
+chassis_test(ros_adapter_test SOURCES ros_adapter_test.cpp LIBS chassis_ros_adapter chassis::service chassis::test_support)
 chassis_test(teleop_test SOURCES teleop_test.cpp LIBS chassis_teleop chassis::test_support)
 chassis_test(deploy_can_test SOURCES deploy_can_test.cpp LIBS chassis::config chassis::test_support)
 # Finding 7 of issue #11: out-of-range configuration values refused by the services' readers.

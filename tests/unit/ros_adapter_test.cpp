@@ -6,6 +6,9 @@
 #include <limits>
 
 #include "adapter.hpp"
+#include "chassis/service/door.hpp"
+#include "chassis/service/vehicle.hpp"
+#include "chassis/testing/process.hpp"
 #include "convert.hpp"
 
 namespace chassis::ros_adapter {
@@ -231,6 +234,50 @@ TEST(RosAdapter, JoyWithoutAMappedButtonIsRefused) {
   ASSERT_TRUE(r.refusal.has_value());
   EXPECT_EQ(r.refusal->key, "joy.mapping");
   EXPECT_NE(r.refusal->message.find("controls.estop (button 1)"), std::string::npos) << r.refusal->message;
+}
+
+// What the adapter publishes passes OperatorInput's door rule first
+// (main.cpp: service::at_the_door with the `vehicle:` file's limits).
+service::InputLimits table1_limits() {
+  return service::InputLimits::from_vehicle(
+      service::load_vehicle(config::Node::load_file(testing::source_path("deploy/vehicles/table1.yaml"))));
+}
+
+TEST(RosAdapter, CmdVelBeyondTheVehicleIsRefusedAtTheDoor) {
+  const auto limits = table1_limits();
+  ros::Twist t{};
+  t.linear.x = 0.5;
+  auto r = from_cmd_vel(t, std::nullopt, 0, {});
+  ASSERT_TRUE(r.input.has_value());
+  EXPECT_TRUE(service::at_the_door(*r.input, limits).pass.has_value());
+  // 50 m/s converts (it is finite) but never passes the door.
+  t.linear.x = 50;
+  r = from_cmd_vel(t, std::nullopt, 0, {});
+  ASSERT_TRUE(r.input.has_value());
+  const auto door = service::at_the_door(*r.input, limits);
+  EXPECT_FALSE(door.pass.has_value());
+  ASSERT_TRUE(door.refusal.has_value());
+  EXPECT_EQ(door.refusal->key, "operator_input.velocity_range");
+}
+
+TEST(RosAdapter, JoyAxesOutOfRangeOrNotFiniteAreRefusedAtTheDoorButTheEStopCounts) {
+  const auto limits = table1_limits();
+  JoyInput in(small_mapping());
+  // Axis 1 (x) NaN: the conversion passes axes as they come; the door refuses.
+  auto r = in.on_joy(joy({0, kNaN, 0, 1}, {0, 0, 0, 0}), 1'000'000'000);
+  ASSERT_TRUE(r.input.has_value());
+  auto door = service::at_the_door(*r.input, limits);
+  EXPECT_FALSE(door.pass.has_value());
+  EXPECT_EQ(door.refusal->key, "operator_input.not_finite");
+  // Axis 0 (y) at 5: outside [-1, 1]; with the e-stop button held, the stop alone goes on.
+  r = in.on_joy(joy({5, 0, 0, 1}, {1, 1, 0, 0}), 1'050'000'000);
+  ASSERT_TRUE(r.input.has_value());
+  door = service::at_the_door(*r.input, limits);
+  EXPECT_EQ(door.refusal->key, "operator_input.stick_range");
+  ASSERT_TRUE(door.pass.has_value());
+  EXPECT_TRUE(door.pass->estop);
+  EXPECT_FALSE(door.pass->deadman);
+  EXPECT_EQ(door.pass->stick_y, 0.0);
 }
 
 TEST(RosAdapter, ConfigurationNamesTopicsAsRosDoes) {
