@@ -11,6 +11,7 @@ max_clients: 8
 # (deadman, timeout, e-stop, reset). Off unless a deployment turns it on.
 client_publish: false
 publish_rate_hz: 100
+vehicle: ../vehicles/table1.yaml   # its ranges bound a client's OperatorInput at the door (unset: no velocity limit there)
 
 # Flow control, per client (README: "Flow control").
 client_budget_kib: 1024     # all its queues together

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "chassis/core/clock.hpp"
+#include "chassis/service/door.hpp"
 #include "publish.hpp"
 
 namespace chassis::bridge {
@@ -446,18 +447,30 @@ void Bridge::on_binary(ws::ClientId id, const std::string& data) {
                    : "client publish is off on this bridge (its configuration's client_publish is false): message refused");
       return;
     }
-    const auto in = decode_operator_input(it->second.encoding, d.payload);
+    auto in = decode_operator_input(it->second.encoding, d.payload);
     if (!c.limit.allow(clock::monotonic_ns())) {
       error(c, "OperatorInput faster than " + std::to_string(static_cast<int>(s_.publish_rate_hz)) + " Hz: message dropped");
       return;
     }
-    if (hooks_.publish) {
-      if (auto why = hooks_.publish(in)) {
+    // The door rule every reader of OperatorInput applies (the planner's
+    // own): a refused input is answered, counted and not published; an
+    // e-stop press in it still goes on, alone (service::at_the_door).
+    in.header.source = c.peer;  // for the refusal's message; the writer stamps the bridge's name
+    const auto door = service::at_the_door(in, s_.input_limits);
+    if (door.refusal) {
+      error(c, "OperatorInput refused, not published: " + door.refusal->message);
+      if (hooks_.notice) {
+        hooks_.notice(msg::DiagnosticLevel::Error, door.refusal->key,
+                      "client " + c.peer + ": OperatorInput refused: " + door.refusal->message);
+      }
+    }
+    if (door.pass && hooks_.publish) {
+      if (auto why = hooks_.publish(*door.pass)) {
         error(c, *why);
         return;
       }
     }
-    ++published_;
+    if (!door.refusal) ++published_;
   } catch (const protocol::Error& e) {
     error(c, e.what());
   }

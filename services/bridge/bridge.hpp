@@ -35,6 +35,7 @@
 #include "channels.hpp"
 #include "chassis/dds/dds.hpp"
 #include "chassis/msg/types.hpp"
+#include "chassis/service/validate.hpp"
 #include "flow.hpp"
 #include "protocol.hpp"
 #include "timebase.hpp"
@@ -56,6 +57,11 @@ struct BridgeSettings {
   std::size_t stalled_limit_bytes = 8u << 20;
   bool client_publish = false;
   double publish_rate_hz = 100;  // per driving client, bursts of a tenth of a second
+  // OperatorInput's door rule (chassis/service/validate.hpp) with these
+  // limits (the vehicle file's, InputLimits::from_vehicle) is applied to
+  // every client message before it is published; default: no velocity limit,
+  // finiteness, stick ranges and enums only.
+  service::InputLimits input_limits;
   std::string name = "chassis bridge";
   std::vector<std::pair<std::string, std::string>> metadata;  // serverInfo metadata
 };

@@ -14,6 +14,7 @@
 #include "chassis/service/service.hpp"
 #include "chassis/service/topic_catalog.hpp"
 #include "chassis/service/topics.hpp"
+#include "chassis/service/vehicle.hpp"
 #include "listener.hpp"
 #include "status_page.hpp"
 #include "timebase.hpp"
@@ -52,6 +53,11 @@ Config read_config(cs::service::Service& s) {
       static_cast<std::int64_t>(cfg.get_or<double>("send_window_ms", 100, in_range(1.0, 10000.0)) * 1e6);
   c.bridge.client_publish = cfg.get_or<bool>("client_publish", false);
   c.bridge.publish_rate_hz = cfg.get_or<double>("publish_rate_hz", 100, in_range(1.0, 1000.0));
+  // The vehicle whose ranges bound a client's OperatorInput at the door, as the planner's `vehicle:` does.
+  if (auto v = cfg.find<std::string>("vehicle")) {
+    c.bridge.input_limits = cs::service::InputLimits::from_vehicle(
+        cs::service::load_vehicle(cs::config::Node::load_file(s.resolve_path(*v))));
+  }
   c.bridge.name = cfg.get_or<std::string>("server_name", "chassis bridge (" + s.name() + ")");
 
   c.channels.include = cfg.get_or<std::vector<std::string>>("topics", {});

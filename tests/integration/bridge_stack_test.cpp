@@ -11,9 +11,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <fstream>
 #include <mutex>
 #include <regex>
+#include <set>
 #include <thread>
 
 #include "chassis/core/clock.hpp"
@@ -81,7 +83,8 @@ class BridgeStack : public ::testing::Test {
       procs_[name] = std::make_unique<Process>(
           std::vector<std::string>{testing::bin(name), "--config", configs_[name]}, env);
     }
-    const auto on = dir_->write("bridge.yaml", "address: 127.0.0.1\nport: 0\nclient_publish: true\n");
+    const auto on = dir_->write("bridge.yaml", "address: 127.0.0.1\nport: 0\nclient_publish: true\nvehicle: " +
+                                                   testing::source_path("deploy/vehicles/table1.yaml") + "\n");
     const auto off = dir_->write("bridge_off.yaml", "address: 127.0.0.1\nport: 0\n");
     procs_["bridge"] = std::make_unique<Process>(std::vector<std::string>{testing::bin("bridge"), "--config", on}, env);
     procs_["bridge_off"] = std::make_unique<Process>(
@@ -158,6 +161,63 @@ TEST_F(BridgeStack, ClientPublishDrivesTheVehicleUnderTheOperatorRules) {
   Process client({testing::find_node(), js("bridge_client.mjs"), "drive", url(port_on_), "--schema", schema_});
   EXPECT_EQ(client.wait(60s), 0) << client.output();
   std::printf("%s", client.output().c_str());
+}
+
+// A client's OperatorInput that breaks the topic's door rule (50 m/s, beyond
+// the vehicle's 3.15; a NaN stick) is answered, counted and never published:
+// nothing of it reaches chassis/operator_input, and the planner never sees it.
+TEST_F(BridgeStack, ARefusedClientInputNeverReachesTheOperatorTopic) {
+  dds::Participant p(options("bridge_stack_test@local"));
+  std::mutex m;
+  int from_bridge = 0, bad = 0;
+  auto inputs = topics::reader(p, topics::operator_input, [&](const msg::OperatorInput& in, const dds::SampleInfo&) {
+    if (in.header.source.view().rfind("bridge@", 0) != 0) return;
+    std::lock_guard l(m);
+    ++from_bridge;
+    const double v[] = {in.stick_x, in.stick_y, in.stick_yaw, in.vx_mps, in.vy_mps, in.wz_radps};
+    for (double x : v) {
+      if (!std::isfinite(x) || std::abs(x) > 3.2) ++bad;
+    }
+    if (in.deadman) ++bad;  // the client only ever sent refused inputs with the deadman held
+  });
+  std::uint64_t refused_before = 0, refused_after = 0;
+  bool status_before = false;
+  std::set<std::string> keys;
+  dds::Reader<msg::BridgeStatus> bridges(p, topics::bridge_status.name, dds::Qos::latched().with_depth(8),
+                                         [&](const msg::BridgeStatus& b, const dds::SampleInfo&) {
+                                           if (b.header.source.view().rfind("bridge@", 0) != 0) return;
+                                           std::lock_guard l(m);
+                                           if (!status_before) refused_before = b.refused;
+                                           status_before = true;
+                                           refused_after = b.refused;
+                                         });
+  auto diagnostics = topics::reader(p, topics::diagnostics, [&](const msg::Diagnostic& d, const dds::SampleInfo&) {
+    if (d.header.source.view().rfind("bridge@", 0) != 0 || d.level != msg::DiagnosticLevel::Error) return;
+    std::lock_guard l(m);
+    keys.insert(d.key.str());
+  });
+  const auto until = std::chrono::steady_clock::now() + 10s;
+  while (std::chrono::steady_clock::now() < until) {
+    {
+      std::lock_guard l(m);
+      if (status_before) break;
+    }
+    std::this_thread::sleep_for(50ms);
+  }
+  ASSERT_TRUE(status_before) << "no BridgeStatus from the client-publishing bridge";
+  Process client({testing::find_node(), js("bridge_client.mjs"), "absurd", url(port_on_), "--schema", schema_});
+  EXPECT_EQ(client.wait(60s), 0) << client.output();
+  std::printf("%s", client.output().c_str());
+  std::this_thread::sleep_for(1500ms);  // the next BridgeStatus (every second)
+  std::lock_guard l(m);
+  EXPECT_EQ(bad, 0) << "refused inputs reached chassis/operator_input (" << from_bridge << " samples from the bridge)";
+  // ~40 sent, 10 answers a second at most, every one counted.
+  EXPECT_GE(refused_after - refused_before, 30u);
+  EXPECT_TRUE(keys.contains("operator_input.velocity_range"));
+  EXPECT_TRUE(keys.contains("operator_input.not_finite"));
+  std::printf("refused inputs: %llu counted; %d samples from the bridge on chassis/operator_input (its release when "
+              "the client closed), %d of them with a refused value\n",
+              static_cast<unsigned long long>(refused_after - refused_before), from_bridge, bad);
 }
 
 TEST_F(BridgeStack, WithClientPublishOffOperatorInputIsRefused) {

@@ -16,6 +16,10 @@
 //       client publish on: OperatorInput without the deadman leaves the
 //       vehicle still, with it (CDR, then JSON) drives it, letting go stops
 //       it; a second client is refused while the first drives.
+//   node bridge_client.mjs absurd URL --schema FILE
+//       client publish on: OperatorInput that breaks its door rule (50 m/s,
+//       a NaN stick, deadman held) is answered with an error status saying
+//       why, and the vehicle stays still.
 //   node bridge_client.mjs refused URL --schema FILE
 //       client publish off: no clientPublish capability, the advertisement
 //       and the messages are refused with an error status, the vehicle stays still.
@@ -53,7 +57,7 @@ const opt = (name, fallback) => {
   return i >= 0 ? rest[i + 1] : fallback;
 };
 if (!mode || !url) {
-  console.error("usage: node bridge_client.mjs check|drive|refused|watch URL [options]");
+  console.error("usage: node bridge_client.mjs check|drive|absurd|refused|watch URL [options]");
   process.exit(64);
 }
 const failures = new Failures("FAIL");
@@ -353,6 +357,34 @@ async function drive() {
   s.client.close();
 }
 
+async function absurd() {
+  const encode = await operatorWriter();
+  const s = connect("absurd");
+  await s.opened;
+  const od = watchOdometry(s);
+  await waitFor("no odometry through the bridge", () => od.count > 5, 10000);
+  const cdr = s.client.advertise({ topic: "chassis/operator_input", encoding: "cdr", schemaName: "chassis::OperatorInput" });
+  const bad = [
+    ["50 m/s", { direct_velocity: true, vx_mps: 50, deadman: true }, /velocity \(50 m\/s.*beyond the limits/],
+    ["a NaN stick", { stick_x: NaN, deadman: true }, /stick_x = -?nan is not finite/],
+  ];
+  let moved = 0;
+  let i = 0;
+  await stream(() => s.client.sendMessage(cdr, encode(bad[i++ % bad.length][1])), 2000, () => {
+    moved = Math.max(moved, Math.abs(od.vx));
+  });
+  await sleep(200);
+  if (moved > 0.03) failures.fail(`refused input, yet the vehicle moved (${moved.toFixed(3)} m/s)`);
+  const errors = s.statuses.filter((st) => st.level === 2).map((st) => st.message);
+  for (const [name, , why] of bad) {
+    const answer = errors.find((m) => /OperatorInput refused, not published/.test(m) && why.test(m));
+    if (!answer) failures.fail(`${name}: no refusal status saying why; statuses: ${JSON.stringify(errors.slice(0, 4))}`);
+    else console.log(`OK ${name} refused: "${answer}"`);
+  }
+  console.log(`OK vehicle still (|vx| <= ${moved.toFixed(3)} m/s), ${i} messages sent, ${errors.length} error statuses`);
+  s.client.close();
+}
+
 async function refused() {
   const encode = await operatorWriter();
   const s = connect("refused");
@@ -485,6 +517,7 @@ try {
   if (mode === "check") await check();
   else if (mode === "drive") await drive();
   else if (mode === "refused") await refused();
+  else if (mode === "absurd") await absurd();
   else if (mode === "watch") await watch();
   else if (mode === "replay") await replay();
   else if (mode === "tls") await tls();
