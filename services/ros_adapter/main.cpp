@@ -93,7 +93,8 @@ int main(int argc, char** argv) {
       if (door.refusal) {
         s.diagnose(cs::msg::DiagnosticLevel::Error, door.refusal->key, 0, "%s: %s", what, door.refusal->message.c_str());
       }
-      if (!door.pass) return !door.refusal;
+      // True when `in` itself was written.
+      if (!door.pass) return false;
       cs::msg::OperatorInput out = *door.pass;
       if (!operator_input.write(out)) {
         cs::log::warn("%s: OperatorInput not written", what);
