@@ -119,10 +119,14 @@ TEST_P(RosAdapterWire, ARosUserDrivesAndSeesTheVehicle) {
     reset_held = in.reset;
   });
 
-  Process wire({node, js + "/ros_wire.mjs", "--probe", testing::test_bin("ros_probe")}, ros_env);
+  // Two readers of /cmd_vel and /reset on the ROS side: the adapter's and the recorder's.
+  Process wire({node, js + "/ros_wire.mjs", "--probe", testing::test_bin("ros_probe"), "--readers", "2"}, ros_env);
   const int rc = wire.wait(120s);
   std::printf("%s", wire.output().c_str());
   EXPECT_EQ(rc, 0) << wire.output() << "\nadapter:\n" << procs_[4]->output();
+  if (rc != 0) {  // the stack's side of a failure: latches, stops, late periods
+    for (int i = 0; i < 4; ++i) std::printf("---- %s\n%s", procs_[i]->command().c_str(), procs_[i]->output().c_str());
+  }
   EXPECT_NE(wire.output().find("ros wire: every check passed"), std::string::npos);
   {
     std::lock_guard l(m);

@@ -7,6 +7,12 @@
 //
 //   node ros_wire.mjs --probe PATH/ros_probe [--stamped] [--speed 0.5]
 //                     [--timeout-ms 250] [--decel 1.0] [--joints a,b,c,d]
+//                     [--readers 1]
+//
+// --readers: how many readers of /cmd_vel and /reset there are on the ROS
+// side (the adapter's, plus a recorder's if one runs): the publishers write
+// only once all of them have matched, since a volatile sample reaches only
+// the readers matched when it is written, and the adapter's may match last.
 //
 // DDS vendor and domain for ros_probe from the environment (CHASSIS_DDS,
 // CHASSIS_DDS_DOMAIN: the adapter's ROS side). Checks, in order:
@@ -34,6 +40,7 @@ const stamped = args.includes("--stamped");
 const speed = Number(opt("--speed", "0.5"));
 const timeoutS = Number(opt("--timeout-ms", "250")) / 1000;
 const decel = Number(opt("--decel", "1.0"));
+const rosReaders = Number(opt("--readers", "1"));
 const joints = opt("--joints", "wheel_1_joint,wheel_2_joint,wheel_3_joint,wheel_4_joint").split(",");
 if (!probe) {
   console.error("usage: node ros_wire.mjs --probe PATH/ros_probe [--stamped] [--speed V]");
@@ -173,7 +180,20 @@ try {
 
   // ---- 2. every topic decodes, consistently ----------------------------------
   await waitFor(() => ["rt/odom", "rt/tf", "rt/joint_states", "rt/diagnostics", "rt/estop"].every((t) => samples.has(t)), 20);
-  const odom = latest("rt/odom")?.value;
+  // An odom and the tf of the same stamp: the adapter writes both from one
+  // Odometry, but the two readers match at different moments and the newest
+  // odom's tf may still be on the way, so look for a pair for a while.
+  const sameStamp = (a, b) => a.sec === b.sec && a.nanosec === b.nanosec;
+  const pair = () => {
+    const tfs = (samples.get("rt/tf") ?? []).map((s) => s.value.transforms[0]);
+    for (const o of [...(samples.get("rt/odom") ?? [])].reverse()) {
+      const t = tfs.find((x) => sameStamp(x.header.stamp, o.value.header.stamp));
+      if (t) return [o.value, t];
+    }
+    return null;
+  };
+  await waitFor(() => pair() !== null, 5);
+  const odom = pair()?.[0] ?? latest("rt/odom")?.value;
   if (!odom) {
     fail("no odom sample decoded");
   } else {
@@ -182,8 +202,7 @@ try {
             Math.abs(Math.hypot(q.x, q.y, q.z, q.w) - 1) < 1e-9 && odom.pose.covariance.length === 36 &&
             odom.pose.covariance[0] > 0,
           "odom: frames odom -> base_link, planar pose, unit quaternion, 6x6 covariance");
-    const tf = samples.get("rt/tf").map((s) => s.value.transforms[0]);
-    const same = tf.find((t) => t.header.stamp.sec === odom.header.stamp.sec && t.header.stamp.nanosec === odom.header.stamp.nanosec);
+    const same = pair()?.[1];
     check(same && same.header.frame_id === "odom" && same.child_frame_id === "base_link" &&
             same.transform.translation.x === odom.pose.pose.position.x && same.transform.rotation.w === q.w,
           "tf: odom -> base_link, the odometry's pose at the same stamp");
@@ -205,7 +224,7 @@ try {
   // "matched" may count the recorder's reader before the adapter's: press
   // again until /diagnostics says the press arrived (the stack side counts
   // the edges it got).
-  await waitFor(() => resetPublisher.matched > 0, 10);
+  await waitFor(() => resetPublisher.matched >= rosReaders, 10);
   let presses = 0, acked = false;
   const pressedAt = now();
   while (!acked && presses < 5) {
@@ -216,8 +235,21 @@ try {
   }
   check(acked, `reset: std_msgs/Bool true on /reset acknowledged on /diagnostics (reset.pressed) after ${presses} press(es), ${(now() - pressedAt).toFixed(2)} s`);
   console.log(`RESET_PRESSES ${presses}`);
-  await waitFor(() => publisher.matched > 0, 10);
-  check(publisher.matched > 0, "cmd_vel: the adapter's reader matched the raw publisher");
+  await waitFor(() => publisher.matched >= rosReaders, 10);
+  check(publisher.matched >= rosReaders, `cmd_vel: the raw publisher matched ${publisher.matched} of ${rosReaders} reader(s), the adapter's among them`);
+  // After a reset motion resumes only once a zero Twist has let go of the
+  // controls (services/ros_adapter/README.md): as Nav2 or teleop_twist_joy
+  // do when idle, send zeros until the stack's /estop reads released. A
+  // stream that starts at speed straight after the press may reach the
+  // planner before the e-stop's release does, and is then held at rest.
+  const releaseAt = now();
+  let released = false;
+  while (!released && now() - releaseAt < 10) {
+    await stream(0, 0, 0, 0.1);
+    released = latest("rt/estop")?.value.data === false;
+  }
+  check(released, `estop: std_msgs/Bool false after the reset and a zero cmd_vel, ${(now() - releaseAt).toFixed(2)} s`);
+  await stream(0, 0, 0, 0.1);
   // Until the speed has held for a second (a loaded machine can stall the
   // publisher past the planner's timeout: that stop is reported, and the
   // stream goes on until the vehicle has driven steadily).
