@@ -205,6 +205,12 @@ TEST(ConfigMalformed, StructuralProblemsAreFoundAtLoad) {
                "d.yaml:3: a: duplicate key (first defined on line 1)");
   EXPECT_STREQ(error_of([] { Node::parse("a: 1\n---\na: 2\n", "m.yaml"); }).what(),
                "m.yaml:3: a second YAML document ('---') starts here; a configuration file holds exactly one");
+  // yaml-cpp 0.7's LoadAll loops for ever on these (jbeder/yaml-cpp#1040); found by drive_profile_fuzz.
+  EXPECT_STREQ(error_of([] { Node::parse(",", "c.yaml"); }).what(), "c.yaml:1:1: ',' cannot start a value here: not YAML");
+  EXPECT_STREQ(error_of([] { Node::parse("# x\n\"x\" ,\n", "c.yaml"); }).what(),
+               "c.yaml:2:5: ',' cannot start a value here: not YAML");
+  EXPECT_STREQ(error_of([] { Node::parse("a: 1\n...\nb: 2\n", "e.yaml"); }).what(),
+               "e.yaml:3: a second YAML document ('---') starts here; a configuration file holds exactly one");
   std::string recursion_path = "loop";
   for (int i = 0; i < 64; ++i) recursion_path += "[0]";
   EXPECT_STREQ(error_of([] { Node::parse("loop: &x [*x]\n", "r.yaml"); }).what(),

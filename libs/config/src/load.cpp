@@ -2,6 +2,7 @@
 // detail::Value so that the public header stays free of it, and so that every
 // check that needs the whole mapping (duplicate keys, merge keys) happens once,
 // at load time, with the line where the problem is.
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cerrno>
@@ -9,7 +10,9 @@
 #include <filesystem>
 #include <cstdio>
 #include <cstring>
+#include <algorithm>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <system_error>
 
@@ -31,6 +34,31 @@ constexpr int kMaxDepth = 64;
 constexpr std::uintmax_t kMaxFileBytes = std::uintmax_t{16} << 20;
 
 int line_of(const YAML::Mark& mark) { return mark.is_null() ? 0 : mark.line + 1; }
+
+// Where each document of a stream starts, and where its first node is; nothing
+// else of it is kept.
+struct DocumentStarts final : YAML::EventHandler {
+  std::vector<YAML::Mark> marks, nodes;
+  void node(const YAML::Mark& m) {
+    if (!nodes.empty() && nodes.back().is_null()) nodes.back() = m;
+  }
+  void OnDocumentStart(const YAML::Mark& m) override {
+    marks.push_back(m);
+    nodes.push_back(YAML::Mark::null_mark());
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& m, YAML::anchor_t) override { node(m); }
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t) override { node(m); }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t, const std::string&) override { node(m); }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    node(m);
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    node(m);
+  }
+  void OnMapEnd() override {}
+};
 
 std::string join(const std::string& path, const std::string& key) {
   return path.empty() ? key : path + "." + key;
@@ -139,23 +167,45 @@ Node Node::parse(std::string_view yaml, std::string name) {
   auto doc = std::make_shared<detail::Document>();
   doc->name = std::move(name);
 
-  std::vector<YAML::Node> documents;
+  // Not YAML::LoadAll: yaml-cpp 0.7 (Debian 12) loops for ever, allocating, when a
+  // document would start with a token no node starts with — the file "," or
+  // "\"x\" ," (jbeder/yaml-cpp#1040, fixed upstream by #1319): it reports a new
+  // document at the same place every time. Count the documents with an event pass
+  // (up to a third, to tell a second document from that loop), then load the one.
+  const std::string text(yaml);
+  YAML::Node document;
   try {
-    documents = YAML::LoadAll(std::string(yaml));
+    DocumentStarts starts;
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    bool stuck = false;
+    while (starts.marks.size() < 3 && !stuck && parser.HandleNextDocument(starts)) {
+      const auto n = starts.marks.size();
+      stuck = n > 1 && starts.marks[n - 1].pos == starts.marks[n - 2].pos;
+    }
+    if (stuck) {
+      const YAML::Mark& at = starts.marks.back();
+      const auto pos = static_cast<std::size_t>(std::max(at.pos, 0));
+      throw Error(doc->name, line_of(at), at.column + 1, "",
+                  (pos < text.size() ? "'" + text.substr(pos, 1) + "'" : std::string("the end")) +
+                      " cannot start a value here: not YAML");
+    }
+    if (starts.marks.size() > 1) {
+      const YAML::Mark& at = starts.nodes[1].is_null() ? starts.marks[1] : starts.nodes[1];
+      throw Error(doc->name, line_of(at), 0, "",
+                  "a second YAML document ('---') starts here; a configuration file holds exactly one");
+    }
+    if (!starts.marks.empty()) document = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     const bool located = !e.mark.is_null();
     throw Error(doc->name, located ? e.mark.line + 1 : 0, located ? e.mark.column + 1 : 0, "", e.msg);
   }
-  if (documents.size() > 1) {
-    throw Error(doc->name, line_of(documents[1].Mark()), 0, "",
-                "a second YAML document ('---') starts here; a configuration file holds exactly one");
-  }
-  if (documents.empty() || documents.front().IsNull()) {
+  if (!document.IsDefined() || document.IsNull()) {
     // An empty file is an empty mapping: every required key will be reported missing.
     doc->root.kind = Kind::map;
     doc->root.line = 1;
   } else {
-    doc->root = Builder(doc->name).build(documents.front(), "", 0);
+    doc->root = Builder(doc->name).build(document, "", 0);
   }
   detail::Value* root = &doc->root;
   return Node(std::move(doc), root, "");
