@@ -205,7 +205,7 @@ ddsi_sertype* make_raw_sertype(const std::string& type_name) {
 
 ddsi_serdata* make_raw_serdata(const ddsi_sertype* type, std::span<const std::uint8_t> cdr) {
   RawData* d = new_data(type, SDK_DATA, cdr.size());
-  std::memcpy(d->bytes.data(), cdr.data(), cdr.size());
+  if (!cdr.empty()) std::memcpy(d->bytes.data(), cdr.data(), cdr.size());  // data() of empty ones may be null
   return &d->c;
 }
 

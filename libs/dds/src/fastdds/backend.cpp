@@ -586,7 +586,7 @@ bool fastdds_deserialize(msg::TypeId id, std::span<const std::uint8_t> cdr, void
   const auto& ops = fastdds::type_ops(id);
   std::unique_ptr<fdds::TopicDataType> type(ops.create_type());
   rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(cdr.size()));
-  std::memcpy(payload.data, cdr.data(), cdr.size());
+  if (!cdr.empty()) std::memcpy(payload.data, cdr.data(), cdr.size());  // an empty span's data() may be null
   payload.length = static_cast<std::uint32_t>(cdr.size());
   void* vendor = ops.create_sample();
   bool ok = false;
