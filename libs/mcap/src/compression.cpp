@@ -1,6 +1,9 @@
 // Chunk compression: zstd frames and LZ4 frames (not raw LZ4 blocks), the
 // two the MCAP specification lists and every MCAP reader understands.
 #include <lz4frame.h>
+#include <algorithm>
+#include <cstdint>
+#include <string>
 #include <zstd.h>
 
 #include "codec.hpp"
@@ -73,14 +76,55 @@ void decompress(std::string_view compression, std::span<const std::uint8_t> in, 
   if (uncompressed_size > (std::uint64_t{1} << 32)) {
     throw Error(file, at, "chunk claims " + std::to_string(uncompressed_size) + " uncompressed bytes (over 4 GiB)");
   }
-  out.resize(uncompressed_size);
+  // The output grows with what the data really decompresses to, never straight
+  // to the claimed size: a 100-byte chunk claiming 4 GiB must not allocate 4 GiB
+  // before it turns out to hold 10 bytes (found by mcap_fuzz).
+  const std::size_t claimed = static_cast<std::size_t>(uncompressed_size);
+  const auto grow = [&] {
+    if (out.size() == claimed) return false;
+    out.resize(std::min(claimed, std::max<std::size_t>(out.size() * 2, 64 * 1024)));
+    return true;
+  };
+  out.clear();
+  out.resize(std::min(claimed, std::max<std::size_t>(in.size() * 4, 64 * 1024)));
   if (compression == "zstd") {
-    const std::size_t n = ZSTD_decompress(out.data(), out.size(), in.data(), in.size());
-    if (ZSTD_isError(n) != 0) throw Error(file, at, std::string("zstd chunk is damaged: ") + ZSTD_getErrorName(n));
-    if (n != uncompressed_size) {
-      throw Error(file, at, "zstd chunk decompresses to " + std::to_string(n) + " bytes, not " +
+    ZSTD_DCtx* dctx = ZSTD_createDCtx();
+    if (dctx == nullptr) throw std::runtime_error("zstd: cannot create a decompression context");
+    ZSTD_inBuffer src{in.data(), in.size(), 0};
+    std::size_t dst_pos = 0;
+    std::size_t hint = 1;
+    std::string error;
+    std::uint8_t probe = 0;
+    bool probing = false;  // full at the claimed size: is there more?
+    if (in.empty()) hint = 0;  // no frame at all: zero bytes, as ZSTD_decompress says
+    while (!in.empty()) {
+      ZSTD_outBuffer dst = probing ? ZSTD_outBuffer{&probe, 1, 0} : ZSTD_outBuffer{out.data(), out.size(), dst_pos};
+      const std::size_t src_before = src.pos, dst_before = dst.pos;
+      hint = ZSTD_decompressStream(dctx, &dst, &src);
+      if (ZSTD_isError(hint) != 0) {
+        error = std::string("zstd chunk is damaged: ") + ZSTD_getErrorName(hint);
+        break;
+      }
+      if (probing && dst.pos > 0) {
+        error = "zstd chunk decompresses to more than " + std::to_string(uncompressed_size) + " bytes";
+        break;
+      }
+      if (!probing) dst_pos = dst.pos;
+      if (hint == 0 && src.pos == src.size) break;  // every frame whole
+      if (!probing && dst.pos == dst.size) {
+        probing = !grow();
+        continue;
+      }
+      if (src.pos == src_before && dst.pos == dst_before) break;  // no progress: the input ends inside a frame
+    }
+    ZSTD_freeDCtx(dctx);
+    if (!error.empty()) throw Error(file, at, error);
+    if (hint != 0) throw Error(file, at, "zstd chunk is incomplete: it ends inside a frame");
+    if (dst_pos != uncompressed_size) {
+      throw Error(file, at, "zstd chunk decompresses to " + std::to_string(dst_pos) + " bytes, not " +
                                 std::to_string(uncompressed_size));
     }
+    out.resize(dst_pos);
     return;
   }
   if (compression == "lz4") {
@@ -91,6 +135,7 @@ void decompress(std::string_view compression, std::span<const std::uint8_t> in, 
     std::size_t src_pos = 0, dst_pos = 0;
     std::size_t hint = 1;
     while (hint != 0 && src_pos < in.size()) {
+      if (dst_pos == out.size()) (void)grow();  // at the claimed size, a call may still end the frame
       std::size_t src_n = in.size() - src_pos;
       std::size_t dst_n = out.size() - dst_pos;
       hint = LZ4F_decompress(dctx, out.data() + dst_pos, &dst_n, in.data() + src_pos, &src_n, nullptr);
