@@ -22,8 +22,13 @@ command -v clang++ >/dev/null || { echo "fuzz: clang++ is missing (apt-get insta
 
 # -O1 and line tables only: the sanitizers' reports keep file and line, and
 # the build takes a fraction of RelWithDebInfo's time.
+# ccache when there is one: CI builds this folder from scratch every time.
+launcher=()
+if command -v ccache >/dev/null; then
+  launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+fi
 echo "fuzz: configuring the clang build in $build"
-cmake -S "$src" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=None \
+cmake -S "$src" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=None "${launcher[@]}" \
   -DCMAKE_C_FLAGS="-O1 -gline-tables-only" -DCMAKE_CXX_FLAGS="-O1 -gline-tables-only" \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCHASSIS_FUZZ=ON -DCHASSIS_BUILD_BENCHMARKS=OFF >/dev/null
 list="$build/tests/fuzz_targets.txt"
