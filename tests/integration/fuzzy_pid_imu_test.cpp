@@ -6,6 +6,8 @@
 // an info Diagnostic. (The exact timing — the first control cycle after the
 // timeout — is tests/unit/fuzzy_pid_imu_test.cpp's; here it is the service.)
 #include <gtest/gtest.h>
+#include <pthread.h>
+#include <sched.h>
 
 #include <filesystem>
 #include <fstream>
@@ -53,10 +55,30 @@ std::string write_config(const testing::TempDir& dir, const std::string& sub, co
   return path.string();
 }
 
-// QUARANTINED (2026-12-18): since safety's controller changes met control's IMU channel on main, the
-// running service reports no wheel state as measured from the gyro (0 of >100 expected). Not yet
-// diagnosed; the unit tests of the channel (tests/unit/fuzzy_pid_imu_test.cpp) pass. Re-enable once fixed.
-TEST(FuzzyPidImu, DISABLED_ASilentImuIsDiagnosedAndTheGyroTakenBackWhenItReturns) {
+// The calling thread under SCHED_FIFO `priority` while this lives (threads
+// it starts meanwhile inherit it); its policy before, afterwards.
+class RealTime {
+ public:
+  explicit RealTime(int priority) {
+    pthread_getschedparam(pthread_self(), &policy_, &param_);
+    sched_param p{};
+    p.sched_priority = priority;
+    granted_ = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) == 0;
+  }
+  ~RealTime() {
+    if (granted_) pthread_setschedparam(pthread_self(), policy_, &param_);
+  }
+  RealTime(const RealTime&) = delete;
+  RealTime& operator=(const RealTime&) = delete;
+  [[nodiscard]] bool granted() const { return granted_; }
+
+ private:
+  int policy_ = SCHED_OTHER;
+  sched_param param_{};
+  bool granted_ = false;
+};
+
+TEST(FuzzyPidImu, ASilentImuIsDiagnosedAndTheGyroTakenBackWhenItReturns) {
   const testing::TempDir dir;
   fs::create_directories(fs::path(dir.path()) / "sim");
   fs::create_symlink(testing::source_path("deploy/sim/drive_curtis1236.yaml"),
@@ -70,34 +92,49 @@ TEST(FuzzyPidImu, DISABLED_ASilentImuIsDiagnosedAndTheGyroTakenBackWhenItReturns
                                        "  enabled: false ",
                                        "  enabled: true\n  channels: [wz]\n  yaw_rate: imu\n  imu: {timeout_ms: 60}\n  #", "");
   {
-    // This test is about the yaw-rate channel, not the start latch: let the controller follow the
-    // targets it finds instead of waiting for an operator's reset.
+    // The latches on a lost input off (the start latch stays, released below as an operator
+    // would): this machine can stall every process for about 100 ms at once (the sim, at
+    // SCHED_FIFO 70, has reported 98.6 ms late periods in this test), and by the latches' rule
+    // that is a lost wheel state and lost targets, held until an operator's reset; the rest of
+    // the run would then have no control update to judge. They have tests of their own
+    // (tests/unit/fuzzy_pid_latch_test.cpp, tests/integration/fault_injection_test.cpp); here
+    // such a stall is one more short fall-back to the odometry, which the judgement allows.
     std::string text = read(pid_config);
-    const auto at = text.find("latch_at_start: true");
-    if (at == std::string::npos) throw std::runtime_error("fuzzy_pid.yaml has no 'latch_at_start: true' any more: update the test");
-    text.replace(at, 20, "latch_at_start: false");
+    for (const std::string key : {"latch_on_targets_lost", "latch_on_state_lost"}) {
+      const auto at = text.find(key + ": true");
+      if (at == std::string::npos) throw std::runtime_error("fuzzy_pid.yaml has no '" + key + ": true' any more: update the test");
+      text.replace(at, key.size() + 6, key + ": false");
+    }
     std::ofstream(pid_config) << text;
   }
   const auto iso = testing::isolate_dds();
-  // The sim under SCHED_FIFO, as the deployments run it (sim.yaml's
-  // process_priority): at normal priority on a loaded machine it can fall
-  // behind by more than the IMU timeout, and each such moment is a real
-  // (short) silence for the controller, whose diagnostics would then be
-  // rate-limited away from the one this test schedules.
+  // Every process at the priorities the deployments give it (deploy/sim.yaml):
+  // the sim under SCHED_FIFO 70 (process_priority); fuzzy_pid's loop at its
+  // configured 80 and the rest of it (DDS threads, publisher) at SCHED_FIFO 1,
+  // as chassis-launch starts it; this test's writers, in the distributor's
+  // place, at its 60 (below). At normal priority on a loaded machine a
+  // process is held off the CPU for 50-100 ms at a time (fuzzy_pid's
+  // WheelState and ImuState came more than 100 ms apart so, measured, while
+  // the sim sent them on time): each time a real (short) silence of the IMU
+  // and a stale wheel state.
   Process sim({"/usr/bin/chrt", "-f", "70", testing::bin("sim"), "--config", sim_config}, iso.env());
-  Process pid({testing::bin("fuzzy_pid"), "--config", pid_config}, iso.env());
+  Process pid({"/usr/bin/chrt", "-f", "1", testing::bin("fuzzy_pid"), "--config", pid_config}, iso.env());
   ASSERT_TRUE(sim.wait_for_output("sim ready", 20s)) << sim.output();
   ASSERT_TRUE(pid.wait_for_output("fuzzy_pid ready", 20s)) << pid.output();
+  // This thread, and the DDS threads of the participants made below (they
+  // inherit its policy), at the distributor's SCHED_FIFO 60, back to normal
+  // at the end of the test.
+  const RealTime rt(60);
+  ASSERT_TRUE(rt.granted()) << "SCHED_FIFO refused (the sim's chrt got it)";
 
-  dds::ParticipantOptions o;
+  auto o = dds::ParticipantOptions::from_environment("fuzzy_pid_imu_test");
   o.domain_id = iso.domain;
   o.partition = iso.partition;
-  o.name = "fuzzy_pid_imu_test";
   dds::Participant p(o);
-  // Everything is recorded, then judged: on a loaded machine the sim (not
-  // real-time here) can fall behind by more than the 25 ms timeout, and the
-  // controller then rightly measures the odometry for a moment; the
-  // scheduled silence is the one gap of about a second.
+  // Everything is recorded, then judged: on a loaded machine a sample can
+  // still come later than the 60 ms timeout, and the controller then rightly
+  // measures the odometry for a moment; the scheduled silence is the one gap
+  // of about a second.
   struct State {
     std::int64_t stamp_ns;
     bool from_imu;
@@ -129,6 +166,20 @@ TEST(FuzzyPidImu, DISABLED_ASilentImuIsDiagnosedAndTheGyroTakenBackWhenItReturns
   msg::WheelTargets t{};
   t.enable = true;
   t.scale = 1.0;
+  // The controller runs with the shipped latches: it comes up holding zero
+  // (its e-stop engaged, no control update, so no ControllerState) until an
+  // operator's reset, as on the vehicle. Press it, with the targets saying
+  // stop; while it held, the gyro's bias was learnt at rest.
+  o.name = "teleop@test";
+  dds::Participant console(o);
+  auto operator_input = topics::writer(console, topics::operator_input);
+  for (int i = 0; i < 100 && !pid.wait_for_output("latched stop is released", 20ms); ++i) {
+    targets.write(t);
+    msg::OperatorInput in{};
+    in.reset = i % 20 < 10;  // a press every 0.4 s until the controller has released
+    operator_input.write(in);
+  }
+  ASSERT_TRUE(pid.wait_for_output("latched stop is released", 1s)) << pid.output();
   const auto until = std::chrono::steady_clock::now() + 10s;
   while (std::chrono::steady_clock::now() < until) {
     targets.write(t);
@@ -157,10 +208,23 @@ TEST(FuzzyPidImu, DISABLED_ASilentImuIsDiagnosedAndTheGyroTakenBackWhenItReturns
     }
     if (st.stamp_ns > back + 100'000'000 && st.from_imu) ++after_imu;
   }
-  EXPECT_GT(before, 100) << "the wz channel never measured the gyro" << context;
-  EXPECT_GT(during, 50) << context;
+  // When what happened, in ms from the first ImuState seen.
+  const std::int64_t t0 = imu_stamps.front();
+  auto ms = [&](std::int64_t t) { return std::to_string((t - t0) / 1'000'000); };
+  std::int64_t first_state = 0, first_imu_state = 0;
+  for (const auto& st : states) {
+    if (first_state == 0) first_state = st.stamp_ns;
+    if (first_imu_state == 0 && st.from_imu) first_imu_state = st.stamp_ns;
+  }
+  const std::string timeline = "\ntimeline (ms): silence " + ms(last) + " to " + ms(back) + ", first state " +
+                               (first_state ? ms(first_state) : "none") + ", first from the gyro " +
+                               (first_imu_state ? ms(first_imu_state) : "none") + "; states " +
+                               std::to_string(states.size()) + ", before/during/after " + std::to_string(before) +
+                               "/" + std::to_string(during) + "/" + std::to_string(after_imu);
+  EXPECT_GT(before, 100) << "the wz channel never measured the gyro" << timeline << context;
+  EXPECT_GT(during, 50) << timeline << context;
   EXPECT_EQ(during_imu, 0) << "the gyro was used while it was silent" << context;
-  EXPECT_GT(after_imu, 50) << "the gyro was not taken back" << context;
+  EXPECT_GT(after_imu, 50) << "the gyro was not taken back" << timeline << context;
   // Said so: a warning for it, an info once back (imu.silent.cleared).
   // Service::diagnose sends a key at most once a second, so after a
   // load-made fall-back just before the silence its warning may be held
