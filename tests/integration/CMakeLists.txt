@@ -84,8 +84,9 @@ chassis_test(health_test SOURCES health_test.cpp LIBS chassis::dds chassis::serv
 add_dependencies(health_test chassis-launch chassis-status distributor)
 
 # Every number of the shipped configuration has a range and its README states it (issue #11 item 7):
-# every service of every shipped deployment is started with CHASSIS_CONFIG_RULES.
-chassis_test(config_docs_test SOURCES config_docs_test.cpp LIBS chassis_launcher chassis_teleop chassis::control
+# every service of every shipped deployment is started with CHASSIS_CONFIG_RULES; the campaign files are
+# read by chassis-campaign's readers (chassis_campaign) in process.
+chassis_test(config_docs_test SOURCES config_docs_test.cpp LIBS chassis_launcher chassis_teleop chassis_campaign chassis::control
              chassis::test_support LABELS integration TIMEOUT 180)
 add_dependencies(config_docs_test sim distributor fuzzy_pid planner teleop logger can_gateway ros_adapter bridge)
 # The topic catalog (libs/service) against writers in this process.

@@ -7,8 +7,9 @@
 // would start it (and every other shipped service configuration by the
 // service its name says), and writes its rules when it exits (the files its
 // configuration names — vehicle, channels, drive list, profiles, paths, rule
-// base — included); the scenario files, the channel files and the
-// deployments themselves are read here, in process. Then:
+// base — included); the scenario files, the channel files, the
+// deployments themselves and the campaign's files (by chassis-campaign's
+// own readers, tools/campaign) are read here, in process. Then:
 //   - every YAML file under deploy/ was read by some reader;
 //   - no service refused its shipped configuration;
 //   - every number was read with a two-sided range (`in [lo, hi]`);
@@ -21,6 +22,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -30,9 +32,11 @@
 
 #include "chassis/config/config.hpp"
 #include "chassis/control/config.hpp"
+#include "campaign.hpp"
 #include "chassis/testing/process.hpp"
 #include "deployment.hpp"
 #include "scenario.hpp"
+#include "vehicle.hpp"
 
 namespace chassis {
 namespace {
@@ -181,6 +185,20 @@ void collect_in_process(Rules& rules) {
   for (const auto& f : shipped("deploy/control", false)) {
     if (f.stem().string().ends_with("_pid")) (void)control::read_channel_config(config::Node::load_file(f));
   }
+  // The campaign's files, by chassis-campaign's own readers (tools/campaign), as a run reads
+  // them: the campaign, the ranges its vehicles are drawn from, and one vehicle drawn from
+  // them on every scenario and controller with the scenario's disturbances on top.
+  {
+    const auto c = campaign::read_config(kSource / "deploy/campaign/campaign.yaml");
+    const auto vehicle = campaign::draw_vehicle(config::Node::load_file(c.vehicles), c.campaign_first);
+    for (const auto& s : c.scenarios) {
+      const auto extra = s.disturbances.empty() ? std::nullopt
+                                                : std::optional<config::Node>(config::Node::load_file(s.disturbances));
+      for (const auto& k : c.controllers) {
+        (void)campaign::vehicle_setup(campaign::base_setup(c, s, k), vehicle, c.campaign_first, extra);
+      }
+    }
+  }
   for (const auto& fr : config::collected_rules()) {
     for (const auto& r : fr.rules) add(rules, fr.file, r.path, r.expected);
   }
@@ -209,6 +227,9 @@ std::vector<std::string> readmes_for(const std::string& file) {
       {std::regex(R"(deploy/drives/.*\.yaml)"), "deploy/drives/README.md"},
       {std::regex(R"(deploy/control/fuzzy_pid_rules\.yaml)"), "libs/fuzzy/README.md"},
       {std::regex(R"(deploy/control/.*_pid\.yaml)"), "libs/control/README.md"},
+      {std::regex(R"(deploy/campaign/(campaign|vehicles)\.yaml)"), "tools/campaign/README.md"},
+      // A scenario's disturbances: the plant's `disturbances:` keys.
+      {std::regex(R"(deploy/campaign/disturbance-.*\.yaml)"), "libs/plant/README.md"},
   };
   std::vector<std::string> out;
   for (const auto& [re, readme] : table) {
@@ -334,9 +355,6 @@ TEST(ConfigDocs, EveryShippedNumberHasARangeAndItsReadmeStatesIt) {
 
   for (const auto& f : shipped("deploy", true)) {
     const auto rel = f.lexically_relative(kSource).string();
-    // Not yet covered: deploy/campaign is read by chassis-campaign (tools/campaign), whose reader
-    // this test does not run; campaign_test checks those files' ranges. Wiring it in is open work.
-    if (rel.starts_with("deploy/campaign/")) continue;
     EXPECT_TRUE(rules.contains(rel)) << rel << " is read by no reader this test runs";
   }
 

@@ -47,8 +47,9 @@ Config read_config(const fs::path& file) {
   c.deploy = fs::weakly_canonical(relative_to(c.file, root.get<std::string>("deploy")));
   c.vehicles = relative_to(c.file, root.get<std::string>("vehicles"));
   const auto seeds = root.at("seeds");
-  const auto tuning = seeds.get<std::array<std::uint64_t, 2>>("tuning");
-  const auto campaign = seeds.get<std::array<std::uint64_t, 2>>("campaign");
+  const auto seed_range = config::in_range<std::uint64_t>(0, 1'000'000'000);
+  const auto tuning = seeds.get<std::array<std::uint64_t, 2>>("tuning", seed_range);
+  const auto campaign = seeds.get<std::array<std::uint64_t, 2>>("campaign", seed_range);
   if (tuning[0] > tuning[1]) seeds.at("tuning").fail("expected [first, last]");
   if (campaign[0] > campaign[1]) seeds.at("campaign").fail("expected [first, last]");
   if (!(tuning[1] < campaign[0] || campaign[1] < tuning[0])) {
