@@ -7,9 +7,12 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <numeric>
 
 #include "campaign.hpp"
+#include "campaign_report.hpp"
 #include "chassis/config/config.hpp"
 #include "chassis/control/config.hpp"
 #include "chassis/fuzzy/io.hpp"
@@ -247,6 +250,29 @@ TEST(CampaignRun, ASmallPlanGivesTheSameNumbersTwiceAndOnAnyThreadCount) {
   }
   // Different vehicles are different.
   EXPECT_NE(one[0].metrics[2].value, one[2].metrics[2].value);
+}
+
+// The report's header counts what the results hold, not the campaign file:
+// a run of two of its four scenarios and one of its controllers says so.
+TEST(CampaignReport, TheHeaderCountsTheScenariosAndControllersThatRan) {
+  const auto c = read_config(testing::source_path("deploy/campaign/campaign.yaml"));
+  ASSERT_GT(c.scenarios.size(), 2u);
+  ASSERT_GT(c.controllers.size(), 1u);
+  const std::string a = c.scenarios[0].name, b = c.scenarios[1].name, k = c.controllers[0].name;
+  std::vector<ResultRow> rows;
+  for (std::uint64_t seed : {1001u, 1002u, 1003u}) {
+    rows.push_back({seed, a, k, "m1", 1.0 + static_cast<double>(seed % 7)});
+    rows.push_back({seed, b, k, "m1", 2.0 + static_cast<double>(seed % 5)});
+  }
+  const testing::TempDir dir;
+  ReportInfo info;
+  info.command = "test";
+  const auto md = write_campaign_report(dir.path(), c, rows, info);
+  std::ifstream in(md);
+  std::ostringstream text;
+  text << in.rdbuf();
+  EXPECT_NE(text.str().find("3 vehicles (seeds 1001–1003"), std::string::npos) << text.str();
+  EXPECT_NE(text.str().find(", 2 scenarios, 1 controllers: 6 metric values."), std::string::npos) << text.str();
 }
 
 }  // namespace

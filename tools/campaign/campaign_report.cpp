@@ -67,6 +67,13 @@ fs::path write_campaign_report(const fs::path& dir, const Config& c, const std::
   const std::vector<std::uint64_t> seeds(all_seeds.begin(), all_seeds.end());
   std::map<std::uint64_t, std::size_t> seed_index;
   for (std::size_t i = 0; i < seeds.size(); ++i) seed_index[seeds[i]] = i;
+  // What these results hold, which may be a part of the campaign file
+  // (`run --scenarios`, `--controllers`): its scenarios and controllers
+  // that have a row.
+  std::size_t scenarios = 0;
+  for (const auto& s : c.scenarios) {
+    if (std::any_of(rows.begin(), rows.end(), [&](const ResultRow& r) { return r.scenario == s.name; })) ++scenarios;
+  }
   std::vector<std::string> controllers;
   for (const auto& k : c.controllers) {
     if (std::any_of(rows.begin(), rows.end(), [&](const ResultRow& r) { return r.controller == k.name; })) {
@@ -104,7 +111,7 @@ fs::path write_campaign_report(const fs::path& dir, const Config& c, const std::
   md << ". " << info.machine << "\n\n";
   md << seeds.size() << " vehicles (seeds " << (seeds.empty() ? 0 : seeds.front()) << "–"
      << (seeds.empty() ? 0 : seeds.back()) << ", drawn from `" << c.vehicles.filename().string() << "`), "
-     << c.scenarios.size() << " scenarios, " << controllers.size() << " controllers: "
+     << scenarios << " scenarios, " << controllers.size() << " controllers: "
      << rows.size() << " metric values";
   if (info.failed > 0) md << "; " << info.failed << " runs failed (their metrics are missing, not zero)";
   md << ".\n\n";
