@@ -125,7 +125,7 @@ TEST(FuzzyPidImu, ASilentImuIsDiagnosedAndTheGyroTakenBackWhenItReturns) {
   // inherit its policy), at the distributor's SCHED_FIFO 60, back to normal
   // at the end of the test.
   const RealTime rt(60);
-  ASSERT_TRUE(rt.granted()) << "SCHED_FIFO refused (the sim's chrt got it)";
+  ASSERT_TRUE(rt.granted()) << "SCHED_FIFO 60 refused to this test's thread (the sim and fuzzy_pid got theirs through chrt)";
 
   auto o = dds::ParticipantOptions::from_environment("fuzzy_pid_imu_test");
   o.domain_id = iso.domain;
