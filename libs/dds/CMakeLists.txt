@@ -64,6 +64,7 @@ set_target_properties(chassis_dds_cyclone_types PROPERTIES POSITION_INDEPENDENT_
 
 add_library(chassis_dds STATIC
   src/dds.cpp
+  src/security.cpp
   src/fastdds/backend.cpp
   src/cyclone/backend.cpp
   src/cyclone/raw_sertype.cpp)
@@ -74,3 +75,18 @@ target_link_libraries(chassis_dds
   PRIVATE chassis::core chassis_dds_fastdds_types chassis_dds_cyclone_types fastcdr fastrtps CycloneDDS::ddsc
           Threads::Threads)
 target_compile_definitions(chassis_dds PRIVATE CHASSIS_DEFAULT_DEPLOY_DIR="${CHASSIS_DEPLOY_DIR}")
+
+# DDS Security: OpenSSL checks the files (src/security.cpp); Cyclone loads
+# its three builtin plugins, which Debian installs apart from libddsc, by path.
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+target_link_libraries(chassis_dds PRIVATE OpenSSL::Crypto)
+get_target_property(_ddsc_location CycloneDDS::ddsc LOCATION)
+get_filename_component(_ddsc_dir "${_ddsc_location}" DIRECTORY)
+find_library(CHASSIS_CYCLONE_SECURITY_AUTH dds_security_auth
+             HINTS "${_ddsc_dir}" "${_ddsc_dir}/libddsc0debian" NO_DEFAULT_PATH)
+if(NOT CHASSIS_CYCLONE_SECURITY_AUTH)
+  message(FATAL_ERROR "Cyclone DDS's security plugins (libdds_security_auth) were not found next to ${_ddsc_location}; "
+                      "on Debian they are in libddsc0debian")
+endif()
+get_filename_component(CHASSIS_CYCLONE_SECURITY_DIR "${CHASSIS_CYCLONE_SECURITY_AUTH}" DIRECTORY)
+target_compile_definitions(chassis_dds PRIVATE CHASSIS_CYCLONE_SECURITY_DIR="${CHASSIS_CYCLONE_SECURITY_DIR}")

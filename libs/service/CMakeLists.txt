@@ -1,6 +1,6 @@
 # chassis::service — what every process does the same way: command line,
 # configuration, participant, signals, diagnostics, e-stop, the topic list.
-add_library(chassis_service STATIC src/service.cpp src/estop.cpp src/vehicle.cpp)
+add_library(chassis_service STATIC src/service.cpp src/estop.cpp src/vehicle.cpp src/endpoints.cpp)
 add_library(chassis::service ALIAS chassis_service)
 target_include_directories(chassis_service PUBLIC include)
 target_link_libraries(chassis_service

@@ -86,6 +86,12 @@ Deployment load_deployment(const std::filesystem::path& file, const std::filesys
   check_name(root.at("name"), d.name, "deployment", 63);
   if (auto n = root.child("dds")) d.dds = read_dds(*n);
 
+  if (auto sec = root.child("security")) {
+    const auto k = std::filesystem::path(sec->get<std::string>("keystore"));
+    d.keystore = k.is_absolute() ? k : base / k;
+  }
+  if (!overrides.keystore.empty()) d.keystore = std::filesystem::absolute(overrides.keystore);
+
   if (auto c = root.child("clock")) {
     d.max_clock_offset_ms = c->get_or<double>("max_offset_ms", d.max_clock_offset_ms, config::positive);
   }

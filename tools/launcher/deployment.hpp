@@ -63,6 +63,10 @@ struct Deployment {
   std::filesystem::path file;
   DdsSettings dds;
   double max_clock_offset_ms = 5.0;   // clock.max_offset_ms: beyond it a launcher warns (docs/deployment.md)
+  // security.keystore, resolved against the file (or given on the command
+  // line): DDS Security on, every process with its own identity from there
+  // (keystore.hpp, docs/security.md). Empty: security off.
+  std::filesystem::path keystore;
   std::vector<HostSpec> hosts;
   std::vector<ServiceSpec> services;  // in start order (dependencies first)
 
@@ -75,6 +79,7 @@ struct Deployment {
   // The DDS settings a service runs with: deployment < host < service.
   [[nodiscard]] DdsSettings dds_for(const ServiceSpec& s) const;
   [[nodiscard]] DdsSettings dds_for_host(const std::string& host) const;
+  [[nodiscard]] bool secured() const { return !keystore.empty(); }
 };
 
 // Per-run changes on top of a deployment file, from the command line
@@ -84,6 +89,7 @@ struct Overrides {
   std::map<std::string, std::filesystem::path> config;     // replaces a service's config file
   std::map<std::string, std::vector<std::string>> args;    // appended to a service's args
   std::vector<std::string> skip;                           // services left out (`--skip NAME`)
+  std::filesystem::path keystore;                          // turns security on (`--keystore DIR`)
 };
 
 // Loads and validates a deployment file. `bin_dir` is where service

@@ -2,7 +2,9 @@
 #pragma once
 
 #include <cstdint>
+#include <algorithm>
 #include <functional>
+#include <optional>
 #include <memory>
 #include <mutex>
 #include <span>
@@ -37,6 +39,17 @@ class ParticipantBackend : public std::enable_shared_from_this<ParticipantBacken
   ParticipantBackend& operator=(const ParticipantBackend&) = delete;
 
   [[nodiscard]] const ParticipantOptions& options() const { return options_; }
+  // Set once, right after construction and before any endpoint exists, when
+  // the options ask for security; read-only afterwards.
+  std::optional<IdentityInfo> identity;
+  // SampleInfo::writer_identity: the peer's CN, or empty.
+  [[nodiscard]] std::string_view identity_of(const std::array<std::uint8_t, 16>& guid) const {
+    if (!identity) return {};
+    GuidPrefixBits bits{};
+    std::copy_n(guid.begin(), bits.size(), bits.begin());
+    auto it = identity->peers.find(bits);
+    return it == identity->peers.end() ? std::string_view{} : std::string_view{it->second};
+  }
 
   virtual WriterPtr create_writer(std::string_view topic, const EndpointType& type, const Qos& qos,
                                   WriterEvents events) = 0;
@@ -57,6 +70,8 @@ std::shared_ptr<ParticipantBackend> make_cyclone_participant(const ParticipantOp
 // user's variable is the one (the vendor then reads it itself). Throws Error
 // if the configuration directory lacks the vendor's file.
 std::string resolve_vendor_config(const ParticipantOptions& options, const char* vendor_env);
+// An absolute path, for the vendors' "file:" URIs of the security files.
+std::string absolute_path(const std::string& path);
 std::string read_file(const std::string& path);
 
 // Serialises listener callbacks against endpoint destruction: a callback that

@@ -1,6 +1,8 @@
 // Vendor selection and the thin, vendor-neutral front of the DDS API.
 #include <cerrno>
+#include <algorithm>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -77,6 +79,9 @@ ParticipantOptions ParticipantOptions::from_environment(std::string name) {
   if (const char* v = std::getenv("CHASSIS_DDS_PARTITION"); v != nullptr) o.partition = v;
   if (const char* v = std::getenv("CHASSIS_DDS_CONFIG"); v != nullptr) o.vendor_config = v;
   if (const char* v = std::getenv("CHASSIS_DDS_CONFIG_DIR"); v != nullptr) o.vendor_config_dir = v;
+  if (const char* v = std::getenv("CHASSIS_DDS_SECURITY"); v != nullptr && *v != '\0') {
+    o.security = SecurityFiles::in_directory(v);
+  }
   return o;
 }
 
@@ -98,10 +103,21 @@ Participant::Participant(ParticipantOptions options) {
   if (options.domain_id > 232) {
     throw Error("domain id " + std::to_string(options.domain_id) + " out of range 0..232");
   }
+  // Checked here, with messages that name the file: the vendors refuse bad
+  // files too, but hardly say which or why.
+  std::optional<IdentityInfo> identity;
+  if (options.security) identity = check_security_files(*options.security);
   switch (options.vendor) {
     case Vendor::FastDds: impl_ = detail::make_fastdds_participant(options); break;
     case Vendor::CycloneDds: impl_ = detail::make_cyclone_participant(options); break;
   }
+  impl_->identity = std::move(identity);
+}
+
+const std::optional<IdentityInfo>& Participant::identity() const { return impl_->identity; }
+
+std::string_view Participant::identity_of(const std::array<std::uint8_t, 16>& guid) const {
+  return impl_->identity_of(guid);
 }
 
 Participant::~Participant() = default;
@@ -187,6 +203,10 @@ std::string read_file(const std::string& path) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+std::string absolute_path(const std::string& path) {
+  return path.empty() || path[0] == '/' ? path : std::filesystem::absolute(path).string();
 }
 
 std::string resolve_vendor_config(const ParticipantOptions& options, const char* vendor_env) {

@@ -6,6 +6,7 @@
 #include <dds/dds.h>
 #include <dds/ddsi/ddsi_serdata.h>
 
+#include <array>
 #include <atomic>
 #include <cstdlib>
 #include <cstring>
@@ -96,6 +97,39 @@ std::string guid_hex(const dds_guid_t& g) {
   o << std::hex;
   for (auto b : g.v) o << (b >> 4) << (b & 0xf);
   return o.str();
+}
+
+#ifndef CHASSIS_CYCLONE_SECURITY_DIR
+#error "CHASSIS_CYCLONE_SECURITY_DIR must be defined by the build"
+#endif
+
+// DDS Security through the participant's QoS properties: the three builtin
+// plugins by path (Debian keeps them apart from libddsc) and the identity's
+// files.
+void apply_security(dds_qos_t* q, const SecurityFiles& f) {
+  auto file_uri = [](const std::string& path) { return "file:" + absolute_path(path); };
+  const std::string dir = CHASSIS_CYCLONE_SECURITY_DIR;
+  struct Plugin {
+    const char* kind;
+    const char* library;
+    const char* init;
+    const char* finalize;
+  };
+  for (const Plugin& p : {Plugin{"auth", "dds_security_auth", "init_authentication", "finalize_authentication"},
+                          Plugin{"crypto", "dds_security_crypto", "init_crypto", "finalize_crypto"},
+                          Plugin{"access", "dds_security_ac", "init_access_control", "finalize_access_control"}}) {
+    const std::string prefix = std::string("dds.sec.") + p.kind + ".library.";
+    dds_qset_prop(q, (prefix + "path").c_str(), (dir + "/lib" + p.library + ".so").c_str());
+    dds_qset_prop(q, (prefix + "init").c_str(), p.init);
+    dds_qset_prop(q, (prefix + "finalize").c_str(), p.finalize);
+  }
+  dds_qset_prop(q, "dds.sec.auth.identity_ca", file_uri(f.identity_ca).c_str());
+  dds_qset_prop(q, "dds.sec.auth.identity_certificate", file_uri(f.certificate).c_str());
+  dds_qset_prop(q, "dds.sec.auth.private_key", file_uri(f.private_key).c_str());
+  if (!f.crl.empty()) dds_qset_prop(q, "org.eclipse.cyclonedds.sec.auth.crl", file_uri(f.crl).c_str());
+  dds_qset_prop(q, "dds.sec.access.permissions_ca", file_uri(f.permissions_ca).c_str());
+  dds_qset_prop(q, "dds.sec.access.governance", file_uri(f.governance).c_str());
+  dds_qset_prop(q, "dds.sec.access.permissions", file_uri(f.permissions).c_str());
 }
 
 // One Cyclone domain per domain id and process, created with our XML and
@@ -246,7 +280,7 @@ class CycloneReader final : public ReaderBackend {
       if (dds_take(reader, ptrs, &si, 1, 1) <= 0) return false;
       if (!si.valid_data) continue;
       ops_->from_vendor(vendor_.data(), sample);
-      if (info != nullptr) *info = to_info(si);
+      if (info != nullptr) *info = to_info(reader, si);
       return true;
     }
   }
@@ -262,7 +296,7 @@ class CycloneReader final : public ReaderBackend {
       if (valid) cyclone::copy_serdata(sd, cdr);
       ddsi_serdata_unref(sd);
       if (!valid) continue;
-      if (info != nullptr) *info = to_info(si);
+      if (info != nullptr) *info = to_info(reader, si);
       return true;
     }
   }
@@ -309,13 +343,31 @@ class CycloneReader final : public ReaderBackend {
   dds_entity_t reader_ = 0;
   dds_entity_t topic_ = 0;
   bool raw_ = false;
+  const ParticipantBackend* participant_ = nullptr;  // owner_, for the writer's identity
 
  private:
-  static SampleInfo to_info(const dds_sample_info_t& si) {
+  // Under mutex_.
+  SampleInfo to_info(dds_entity_t reader, const dds_sample_info_t& si) {
     SampleInfo out;
     out.source_stamp_ns = si.source_timestamp;
     out.receive_stamp_ns = clock::wall_ns();
+    out.writer_guid = writer_guid(reader, si.publication_handle);
+    out.writer_identity = participant_->identity_of(out.writer_guid);
     return out;
+  }
+
+  // The GUID of the writer behind a publication handle, asked of Cyclone
+  // once per writer.
+  std::array<std::uint8_t, 16> writer_guid(dds_entity_t reader, dds_instance_handle_t h) {
+    auto it = writer_guids_.find(h);
+    if (it != writer_guids_.end()) return it->second;
+    std::array<std::uint8_t, 16> guid{};
+    if (dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, h); ep != nullptr) {
+      std::memcpy(guid.data(), ep->key.v, guid.size());
+      dds_builtintopic_free_endpoint(ep);
+      writer_guids_.emplace(h, guid);  // a writer that is not matched (yet) is asked again
+    }
+    return guid;
   }
 
   std::shared_ptr<CycloneParticipant> owner_;
@@ -326,6 +378,7 @@ class CycloneReader final : public ReaderBackend {
   SampleBuffer vendor_;
   SampleBuffer neutral_;
   std::vector<std::uint8_t> raw_bytes_;
+  std::map<dds_instance_handle_t, std::array<std::uint8_t, 16>> writer_guids_;  // under mutex_
   std::mutex mutex_;
   std::atomic<std::int32_t> matched_{0};
   CallbackGuard guard_;
@@ -347,11 +400,14 @@ class CycloneParticipant final : public ParticipantBackend {
     DomainRegistry::acquire(options.domain_id, config);
     QosHandle pq;
     dds_qset_entity_name(pq.q, options.name.empty() ? "chassis" : options.name.c_str());
+    if (options.security) apply_security(pq.q, *options.security);
     participant_ = dds_create_participant(options.domain_id, pq.q, nullptr);
     if (participant_ < 0) {
       DomainRegistry::release(options.domain_id);
-      throw Error("Cyclone DDS could not create a participant on domain " + std::to_string(options.domain_id) +
-                  ": " + rc_text(participant_));
+      throw Error("Cyclone DDS could not create a " + std::string(options.security ? "secured " : "") +
+                  "participant on domain " + std::to_string(options.domain_id) + ": " + rc_text(participant_) +
+                  (options.security ? " (its security plugins refused the identity's files; see the lines above)"
+                                    : ""));
     }
     QosHandle gq;
     if (!options.partition.empty()) dds_qset_partition1(gq.q, options.partition.c_str());
@@ -404,6 +460,7 @@ class CycloneParticipant final : public ParticipantBackend {
     auto r = std::make_unique<CycloneReader>(self(), ops, neutral_size, std::move(on_sample), std::move(on_raw),
                                              std::move(events));
     r->raw_ = raw;
+    r->participant_ = this;
     const ddsi_sertype* unused = nullptr;
     r->topic_ = make_topic(topic, type, raw, &unused);
     QosHandle q;

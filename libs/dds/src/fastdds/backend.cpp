@@ -158,6 +158,26 @@ Qos qos_from_discovery(const RtpsQos& q) {
   return out;  // history depth is not announced by RTPS discovery
 }
 
+// DDS Security through the participant's property policy: the builtin
+// plugins (compiled into Debian's libfastrtps) and the identity's files.
+void apply_security(fdds::DomainParticipantQos& q, const SecurityFiles& f) {
+  auto& props = q.properties().properties();
+  auto file_uri = [](const std::string& path) { return "file://" + absolute_path(path); };
+  auto set = [&](const std::string& name, const std::string& value) { props.emplace_back(name, value); };
+  const std::string auth = "dds.sec.auth.builtin.PKI-DH.";
+  const std::string access = "dds.sec.access.builtin.Access-Permissions.";
+  set("dds.sec.auth.plugin", "builtin.PKI-DH");
+  set(auth + "identity_ca", file_uri(f.identity_ca));
+  set(auth + "identity_certificate", file_uri(f.certificate));
+  set(auth + "private_key", file_uri(f.private_key));
+  if (!f.crl.empty()) set(auth + "identity_crl", file_uri(f.crl));
+  set("dds.sec.access.plugin", "builtin.Access-Permissions");
+  set(access + "permissions_ca", file_uri(f.permissions_ca));
+  set(access + "governance", file_uri(f.governance));
+  set(access + "permissions", file_uri(f.permissions));
+  set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
 class FastParticipant;
 
 class FastWriter final : public WriterBackend, public fdds::DataWriterListener {
@@ -273,6 +293,7 @@ class FastReader final : public ReaderBackend, public fdds::DataReaderListener {
 
   fdds::DataReader* reader_ = nullptr;
   fdds::Topic* topic_ = nullptr;
+  const ParticipantBackend* participant_ = nullptr;  // owner_, for the writer's identity
 
  private:
   bool take_from(fdds::DataReader* reader, void* sample, SampleInfo* info) {
@@ -304,10 +325,14 @@ class FastReader final : public ReaderBackend, public fdds::DataReaderListener {
     }
   }
 
-  static SampleInfo to_info(const fdds::SampleInfo& si) {
+  SampleInfo to_info(const fdds::SampleInfo& si) const {
     SampleInfo out;
     out.source_stamp_ns = si.source_timestamp.to_ns();
     out.receive_stamp_ns = clock::wall_ns();
+    const rtps::GUID_t& g = si.sample_identity.writer_guid();
+    std::memcpy(out.writer_guid.data(), g.guidPrefix.value, 12);
+    std::memcpy(out.writer_guid.data() + 12, g.entityId.value, 4);
+    out.writer_identity = participant_->identity_of(out.writer_guid);
     return out;
   }
 
@@ -358,12 +383,16 @@ class FastParticipant final : public ParticipantBackend, public fdds::DomainPart
       }
     }
     pqos.name(options.name.empty() ? "chassis" : options.name);
+    if (options.security) apply_security(pqos, *options.security);
     // Data events go to the readers' own listeners, not to this one
     // (notes/dds-on-debian.md: the default mask swallows them).
     participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain_id), pqos, this,
                                                fdds::StatusMask::none());
     if (participant_ == nullptr) {
-      throw Error("Fast DDS could not create a participant on domain " + std::to_string(options.domain_id));
+      throw Error("Fast DDS could not create a " + std::string(options.security ? "secured " : "") +
+                  "participant on domain " + std::to_string(options.domain_id) +
+                  (options.security ? " (its security plugins refused the identity's files; see the lines above)"
+                                    : ""));
     }
     fdds::PublisherQos pubq = fdds::PUBLISHER_QOS_DEFAULT;
     fdds::SubscriberQos subq = fdds::SUBSCRIBER_QOS_DEFAULT;
@@ -414,6 +443,7 @@ class FastParticipant final : public ParticipantBackend, public fdds::DomainPart
     const std::size_t neutral_size = type.id ? neutral_sizeof(*type.id) : 0;
     auto r = std::make_unique<FastReader>(self(), ops, neutral_size, std::move(on_sample), std::move(on_raw),
                                           std::move(events));
+    r->participant_ = this;
     fdds::DataReaderQos rq = subscriber_->get_default_datareader_qos();  // as for writers
     apply_common(rq, qos);
     std::lock_guard lock(entities_mutex_);

@@ -9,6 +9,7 @@
 // one thread at a time (it numbers the samples it stamps).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -19,6 +20,7 @@
 #include <vector>
 
 #include "chassis/dds/qos.hpp"
+#include "chassis/dds/security.hpp"
 #include "chassis/msg/types.hpp"
 
 namespace chassis::dds {
@@ -49,10 +51,16 @@ struct ParticipantOptions {
   //   4. the shipped deploy/dds/<vendor>.xml (shipped_vendor_config()).
   std::string vendor_config;
   std::string vendor_config_dir;
+  // DDS Security: set, the participant authenticates with these files and is
+  // subject to their governance and permissions, or is not created at all
+  // (never an unsecured participant instead); unset, no security.
+  std::optional<SecurityFiles> security;
 
   // CHASSIS_DDS (vendor), CHASSIS_DDS_DOMAIN, CHASSIS_DDS_PARTITION,
-  // CHASSIS_DDS_CONFIG and CHASSIS_DDS_CONFIG_DIR from the environment, over
-  // the defaults above. Throws Error naming the variable when a value is invalid.
+  // CHASSIS_DDS_CONFIG, CHASSIS_DDS_CONFIG_DIR and CHASSIS_DDS_SECURITY (an
+  // identity directory, SecurityFiles::in_directory) from the environment,
+  // over the defaults above. Throws Error naming the variable when a value is
+  // invalid.
   static ParticipantOptions from_environment(std::string name);
 };
 
@@ -68,6 +76,16 @@ std::string shipped_vendor_config(Vendor v);
 struct SampleInfo {
   std::int64_t source_stamp_ns = 0;  // DDS source timestamp (writer's wall clock)
   std::int64_t receive_stamp_ns = 0; // wall clock when this process took it
+  // The GUID of the writer that sent it (12-byte participant prefix, 4-byte
+  // entity id).
+  std::array<std::uint8_t, 16> writer_guid{};
+  // Under DDS Security: "<service>@<host>", the CN of the certificate the
+  // writer's participant authenticated with, from its GUID prefix (which the
+  // vendors bind to the certificate's subject, security.hpp) and the
+  // keystore's peers.pem. Empty without security, and for a writer whose
+  // GUID matches no identity there: refuse it then, do not fall back to
+  // header.source. Points into the participant: valid while it lives.
+  std::string_view writer_identity;
 };
 
 struct MatchedStatus {
@@ -124,6 +142,14 @@ class Participant {
   [[nodiscard]] const ParticipantOptions& options() const;
   [[nodiscard]] Vendor vendor() const { return options().vendor; }
   [[nodiscard]] const std::string& name() const { return options().name; }
+
+  // Whether this participant runs under DDS Security, and as whom.
+  [[nodiscard]] bool secure() const { return options().security.has_value(); }
+  [[nodiscard]] const std::optional<IdentityInfo>& identity() const;
+  // With security on, the identity (CN) whose certificate gives a
+  // participant this GUID prefix (SampleInfo::writer_identity); empty
+  // otherwise.
+  [[nodiscard]] std::string_view identity_of(const std::array<std::uint8_t, 16>& guid) const;
 
   // Calls `on_endpoint` for every writer and reader of every topic on the
   // domain (past and future, including this participant's own) from the

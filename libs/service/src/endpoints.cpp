@@ -1,0 +1,85 @@
+#include "chassis/service/endpoints.hpp"
+
+#include <fnmatch.h>
+
+#include <algorithm>
+#include <filesystem>
+
+#include "chassis/service/topics.hpp"
+
+namespace chassis::endpoints {
+namespace {
+
+namespace t = topics;
+
+// What every process made with libs/service writes: its Diagnostics and its
+// health report (service.hpp).
+std::vector<std::string_view> service_writes(std::initializer_list<std::string_view> own) {
+  std::vector<std::string_view> out{t::diagnostics.name, t::service_status.name};
+  out.insert(out.end(), own);
+  return out;
+}
+
+const std::vector<Row>& rows() {
+  static const std::vector<Row> r = {
+      // The operator: a joystick, the keyboard or a scenario.
+      {"teleop", service_writes({t::operator_input.name}), {}},
+      // Operator input -> body setpoint; raises and releases its own e-stop
+      // (EStopSwitch) and follows everyone's (EStopMonitor).
+      {"planner", service_writes({t::body_setpoint.name, t::estop.name}),
+       {t::operator_input.name, t::odometry.name, t::estop.name}},
+      {"distributor", service_writes({t::wheel_targets.name, t::odometry.name}),
+       {t::body_setpoint.name, t::wheel_state.name}},
+      {"fuzzy_pid", service_writes({t::motor_commands.name, t::controller_state.name, t::loop_stats.name, t::estop.name}),
+       {t::operator_input.name, t::wheel_targets.name, t::wheel_state.name, t::estop.name}},
+      // The simulated vehicle, in either frontend (DDS motor commands, or
+      // CAN frames from a gateway).
+      {"sim", service_writes({t::wheel_state.name, t::true_pose.name}), {t::motor_commands.name, t::estop.name}},
+      {"can_gateway", service_writes({t::wheel_state.name, t::estop.name}),
+       {t::motor_commands.name, t::operator_input.name, t::estop.name}},
+      // The logger: the recorder reads every topic; the replayer publishes
+      // what it replays.
+      {"recorder", service_writes({t::recorder_status.name}), {t::recorder_command.name}, true, false},
+      {"replayer", service_writes({t::replay_status.name}), {t::replay_command.name}, false, true},
+      // chassis-launch: its host's LauncherStatus, and the others' for
+      // their clock offsets.
+      {"launcher", {t::launcher_status.name, t::diagnostics.name}, {t::launcher_status.name}},
+      // chassis-status: reads only.
+      {"status",
+       {},
+       {t::service_status.name, t::launcher_status.name, t::loop_stats.name, t::diagnostics.name, t::estop.name}},
+  };
+  return r;
+}
+
+}  // namespace
+
+std::span<const Row> table() { return rows(); }
+
+const Row* find(std::string_view role) {
+  for (const auto& r : rows()) {
+    if (r.role == role) return &r;
+  }
+  return nullptr;
+}
+
+std::string role_of(std::string_view executable, std::span<const std::string> command) {
+  const std::string name = std::filesystem::path(executable).filename().string();
+  std::string role = name;
+  if (name == "logger") {
+    role = command.empty() ? "" : command.front() == "record" ? "recorder" : command.front() == "replay" ? "replayer" : "";
+  } else if (name == "chassis-launch") {
+    role = "launcher";
+  } else if (name == "chassis-status") {
+    role = "status";
+  }
+  return find(role) != nullptr ? role : std::string();
+}
+
+bool matches(std::span<const std::string_view> patterns, std::string_view topic) {
+  const std::string name(topic);
+  return std::any_of(patterns.begin(), patterns.end(),
+                     [&](std::string_view p) { return fnmatch(std::string(p).c_str(), name.c_str(), 0) == 0; });
+}
+
+}  // namespace chassis::endpoints

@@ -1,0 +1,128 @@
+// chassis-security: the DDS Security keystore of a deployment — a CA, one
+// identity per service instance, signed governance and permissions derived
+// from the endpoint table (docs/security.md).
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <iostream>
+#include <string>
+
+#include "chassis/config/config.hpp"
+#include "chassis/dds/dds.hpp"
+#include "deployment.hpp"
+#include "keystore_ops.hpp"
+#include "pki.hpp"
+
+#ifndef CHASSIS_BIN_DIR
+#error "CHASSIS_BIN_DIR must be defined by the build"
+#endif
+
+namespace {
+
+namespace cs = chassis;
+namespace sec = chassis::security;
+
+sec::Level level(const std::string& s) { return s == "signed" ? sec::Level::Signed : sec::Level::Encrypted; }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "chassis-security: DDS Security keystores of deployments. One CA, one identity per <service>@<host> (and each\n"
+      "host's launcher@ and status@), a signed governance document and per identity signed permissions that allow\n"
+      "exactly the topics the endpoint table (libs/service) says its program writes and reads. Copy each host its\n"
+      "share, KEYSTORE/<host>/; the CA's key stays in KEYSTORE/ca/. docs/security.md.",
+      "chassis-security"};
+  app.require_subcommand(1);
+
+  std::string deployment, keystore, bin_dir = CHASSIS_BIN_DIR, name, commands = "encrypted", state = "encrypted";
+  int days = 365, ca_days = 3650;
+  bool revoke_old = false;
+  std::vector<std::string> publish, subscribe;
+  const std::vector<std::string> levels{"signed", "encrypted"};
+
+  auto* provision = app.add_subcommand(
+      "provision", "create the keystore of a deployment, or complete it (new services, changed endpoints)");
+  provision->add_option("deployment", deployment, "deployment file (deploy/*.yaml)")->required()->check(CLI::ExistingFile);
+  provision->add_option("-o,--keystore", keystore,
+                        "keystore directory (default: the deployment's security.keystore)");
+  provision->add_option("--days", days, "validity of identities and permissions, days")->capture_default_str()
+      ->check(CLI::Range(1, 36500));
+  provision->add_option("--ca-days", ca_days, "validity of a new CA, days")->capture_default_str()
+      ->check(CLI::Range(1, 36500));
+  provision->add_option("--commands", commands, "payload protection of command topics")->capture_default_str()
+      ->check(CLI::IsMember(levels));
+  provision->add_option("--state", state, "payload protection of every other topic")->capture_default_str()
+      ->check(CLI::IsMember(levels));
+  provision->add_option("--bin-dir", bin_dir, "where the service executables are")->capture_default_str();
+
+  auto* reissue = app.add_subcommand("reissue", "a new key, certificate and permissions for one identity");
+  reissue->add_option("keystore", keystore)->required()->check(CLI::ExistingDirectory);
+  reissue->add_option("identity", name, "<service>@<host>")->required();
+  reissue->add_option("--days", days, "validity, days")->capture_default_str()->check(CLI::Range(1, 36500));
+  reissue->add_flag("--revoke-old", revoke_old, "put the old certificate on the revocation list (a lost key)");
+
+  auto* revoke = app.add_subcommand("revoke", "revoke one identity and delete its key");
+  revoke->add_option("keystore", keystore)->required()->check(CLI::ExistingDirectory);
+  revoke->add_option("identity", name, "<service>@<host>")->required();
+
+  auto* add = app.add_subcommand("add", "an identity for a program that is no deployment service");
+  add->add_option("keystore", keystore)->required()->check(CLI::ExistingDirectory);
+  add->add_option("identity", name, "<who>@<host>")->required();
+  add->add_option("--publish", publish, "topic (pattern) it may publish; repeatable")->delimiter(',');
+  add->add_option("--subscribe", subscribe, "topic (pattern) it may subscribe to; repeatable")->delimiter(',');
+  add->add_option("--days", days, "validity, days")->capture_default_str()->check(CLI::Range(1, 36500));
+
+  auto* list = app.add_subcommand("list", "the identities of a keystore, their validity and revocations");
+  list->add_option("keystore", keystore)->required()->check(CLI::ExistingDirectory);
+
+  std::string dir;
+  auto* check = app.add_subcommand("check", "check one identity directory as a DDS participant would");
+  check->add_option("identity_dir", dir)->required()->check(CLI::ExistingDirectory);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 64;
+  }
+
+  try {
+    if (provision->parsed()) {
+      cs::launcher::Overrides ov;
+      const auto d = cs::launcher::load_deployment(deployment, bin_dir, ov);
+      sec::ProvisionOptions o;
+      o.keystore = keystore.empty() ? d.keystore : std::filesystem::path(keystore);
+      if (o.keystore.empty()) {
+        std::fprintf(stderr, "chassis-security: %s has no security.keystore: give -o KEYSTORE\n", deployment.c_str());
+        return 64;
+      }
+      o.identity_days = days;
+      o.ca_days = ca_days;
+      o.protection = {level(commands), level(state)};
+      sec::provision(d, o, std::cout);
+    } else if (reissue->parsed()) {
+      sec::reissue(keystore, name, days, revoke_old, std::cout);
+    } else if (revoke->parsed()) {
+      sec::revoke(keystore, name, std::cout);
+    } else if (add->parsed()) {
+      sec::add(keystore, name, publish, subscribe, days, std::cout);
+    } else if (list->parsed()) {
+      sec::list(keystore, std::cout);
+    } else if (check->parsed()) {
+      const auto info = cs::dds::check_security_files(cs::dds::SecurityFiles::in_directory(dir));
+      std::printf("%s: %s, certificate until %s, permissions until %s, %zu identities in peers.pem\n", dir.c_str(),
+                  info.name.c_str(), sec::human_date(info.not_after).c_str(),
+                  sec::human_date(info.permissions_not_after).c_str(), info.peers.size());
+    }
+  } catch (const cs::config::Error& e) {
+    std::fprintf(stderr, "chassis-security: %s\n", e.what());
+    return 78;
+  } catch (const cs::dds::Error& e) {
+    std::fprintf(stderr, "chassis-security: %s\n", e.what());
+    return 65;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "chassis-security: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
