@@ -34,3 +34,8 @@ chassis_executable(can_gateway_bench SOURCES can_gateway_bench.cpp LIBS chassis_
 target_compile_definitions(can_gateway_bench PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 chassis_executable(can_latency SOURCES can_latency.cpp LIBS chassis_can_gateway chassis::dds chassis::service chassis::core)
 target_compile_definitions(can_latency PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Launch until the simulated vehicle drives, unsecured and under DDS
+# Security, in one run; see docs/benchmarks.md.
+chassis_executable(launch_to_drive SOURCES launch_to_drive.cpp LIBS chassis::dds chassis::service chassis::core chassis::test_support)
+add_dependencies(launch_to_drive chassis-launch chassis-security sim distributor fuzzy_pid planner teleop logger)

@@ -24,11 +24,19 @@
 #   --fastdds-xml FILE  Fast DDS profiles for our Fast DDS processes instead of
 #                       deploy/dds/fastdds.xml (e.g. a shared-memory variant)
 #   --only LIST         comma-separated subset of: ddsperf,cyc-cyc,fast-fast,fast-cyc,cyc-fast
-#                       (the default), fast-shm, fast-stock. The last two are
-#                       fast-fast with variants of the Fast DDS profiles made
-#                       here from deploy/dds/fastdds.xml: shared-memory
-#                       transport added; writer tuning removed (Fast DDS's
-#                       default writer timing).
+#                       (the default), fast-shm, fast-stock, and the DDS
+#                       Security twins cyc-cyc-signed, cyc-cyc-encrypted,
+#                       fast-fast-signed, fast-fast-encrypted. fast-shm and
+#                       fast-stock are fast-fast with variants of the Fast DDS
+#                       profiles made here from deploy/dds/fastdds.xml:
+#                       shared-memory transport added; writer tuning removed
+#                       (Fast DDS's default writer timing). The secured ones run
+#                       ping and pong each with an identity of a keystore that
+#                       chassis-security provisions here, the payload signed
+#                       (--state signed) or encrypted (as shipped), the
+#                       submessages signed with origin authentication
+#                       (docs/security.md); their ratio column is also given
+#                       against their unsecured twin.
 #   --keep DIR          keep every process's output in DIR
 #
 # Exit status: 0 when every run produced figures, 1 when one failed (its output
@@ -85,7 +93,7 @@ command -v ddsperf >/dev/null || { echo "dds_latency.sh: skipped: ddsperf not fo
 # One Cyclone configuration for ddsperf and for our Cyclone backend; nothing of
 # the caller's DDS environment leaks in.
 export CYCLONEDDS_URI="file://$repo/deploy/dds/cyclonedds.xml"
-unset CHASSIS_DDS CHASSIS_DDS_CONFIG CHASSIS_DDS_PARTITION FASTRTPS_DEFAULT_PROFILES_FILE
+unset CHASSIS_DDS CHASSIS_DDS_CONFIG CHASSIS_DDS_PARTITION CHASSIS_DDS_SECURITY FASTRTPS_DEFAULT_PROFILES_FILE
 export CHASSIS_DEPLOY_DIR="$repo/deploy"
 
 out=$(mktemp -d /tmp/dds_latency.XXXXXX)
@@ -148,15 +156,35 @@ vendor_env() {
   if [[ $1 == fastdds && -n "$2" ]]; then echo "FASTRTPS_DEFAULT_PROFILES_FILE=$2"; fi
 }
 
-# run_ours LABEL DOMAIN PING_VENDOR PONG_VENDOR FILE [FASTDDS_XML]
+# DDS Security for the secured configurations: one keystore per protection
+# level, with a ping and a pong identity allowed the benchmark's topics.
+declare -A keystore_of
+make_keystores() {
+  local level ks
+  for level in signed encrypted; do
+    ks="$out/keystore-$level"
+    "$build/bin/chassis-security" provision "$repo/deploy/sim.yaml" -o "$ks" --bin-dir "$build/bin" \
+      --state "$level" --commands "$level" >/dev/null
+    for who in ping pong; do
+      "$build/bin/chassis-security" add "$ks" "$who@local" --publish 'bench/latency/*' --subscribe 'bench/latency/*' >/dev/null
+    done
+    keystore_of[$level]=$ks
+  done
+}
+# security_env LEVEL WHO -> env assignment, or nothing for "none"
+security_env() {
+  if [[ $1 != none ]]; then echo "CHASSIS_DDS_SECURITY=${keystore_of[$1]}/local/$2@local"; fi
+}
+
+# run_ours LABEL DOMAIN PING_VENDOR PONG_VENDOR FILE [FASTDDS_XML] [SECURITY]
 run_ours() {
-  local label=$1 domain=$2 pingv=$3 pongv=$4 file=$5 xml=${6:-$fastdds_xml}
-  env CHASSIS_DDS_DOMAIN="$domain" $(vendor_env "$pongv" "$xml") \
+  local label=$1 domain=$2 pingv=$3 pongv=$4 file=$5 xml=${6:-$fastdds_xml} sec=${7:-none}
+  env CHASSIS_DDS_DOMAIN="$domain" $(vendor_env "$pongv" "$xml") $(security_env "$sec" pong) \
     timeout -k 2 $((run_timeout + 10)) "$tool" pong --vendor "$pongv" --qos "$qos" "${pong_cpu[@]}" \
     --timeout-ms $(((run_timeout + 5) * 1000)) >"$file.pong" 2>&1 &
   local pong=$!
   pids+=("$pong")
-  if ! env CHASSIS_DDS_DOMAIN="$domain" $(vendor_env "$pingv" "$xml") \
+  if ! env CHASSIS_DDS_DOMAIN="$domain" $(vendor_env "$pingv" "$xml") $(security_env "$sec" ping) \
     timeout -k 2 "$run_timeout" "$tool" ping --vendor "$pingv" --qos "$qos" "${ping_cpu[@]}" \
     --samples "$samples" --warmup "$warmup" "${ours_rate[@]}" --timeout-ms $((run_timeout * 1000 - 2000)) >"$file" 2>&1; then
     echo "dds_latency.sh: $label failed:" >&2; cat "$file" "$file.pong" >&2
@@ -214,17 +242,23 @@ summarise() {
   fi
 }
 
-configs=(ddsperf cyc-cyc fast-fast fast-cyc cyc-fast fast-shm fast-stock)
+configs=(ddsperf cyc-cyc fast-fast fast-cyc cyc-fast fast-shm fast-stock
+         cyc-cyc-signed cyc-cyc-encrypted fast-fast-signed fast-fast-encrypted)
 declare -A domain_of=([ddsperf]=210 [cyc-cyc]=211 [fast-fast]=212 [fast-cyc]=213 [cyc-fast]=214 [fast-shm]=215
-                      [fast-stock]=216)
+                      [fast-stock]=216 [cyc-cyc-signed]=217 [cyc-cyc-encrypted]=218 [fast-fast-signed]=219
+                      [fast-fast-encrypted]=220)
 selected=()
 for c in "${configs[@]}"; do [[ ",$only," == *",$c,"* ]] && selected+=("$c"); done
 [[ ${#selected[@]} -gt 0 ]] || die "--only selects nothing from: ${configs[*]}"
+if [[ ",$only," == *"-signed,"* || ",$only," == *"-encrypted,"* ]]; then
+  [[ -x "$build/bin/chassis-security" ]] || die "$build/bin/chassis-security not found: cmake --build $build --target chassis-security"
+  make_keystores
+fi
 
 echo "# dds_latency.sh: $(date -u +%Y-%m-%dT%H:%M:%SZ) nproc=$(nproc) kernel=$(uname -r) load=\"$(cut -d' ' -f1-3 /proc/loadavg)\""
 echo "# payload $size bytes CDR (WheelState; ddsperf KS 'size $size'), rounds=$rounds samples=$samples warmup=$warmup" \
      "ddsperf=${dp_seconds}s listener rate_hz=$rate_hz pin=$pin qos=$qos fastdds_xml=${fastdds_xml:-deploy/dds/fastdds.xml}"
-printf '%-10s %5s %9s %9s %9s %8s\n' config round p50_us p90_us p99_us count
+printf '%-20s %5s %9s %9s %9s %8s\n' config round p50_us p90_us p99_us count
 
 declare -A p50s p90s p99s
 for ((r = 1; r <= rounds; r++)); do
@@ -238,13 +272,15 @@ for ((r = 1; r <= rounds; r++)); do
       cyc-fast) run_ours "$c" "${domain_of[$c]}" cyclonedds fastdds "$f" ;;
       fast-shm) run_ours "$c" "${domain_of[$c]}" fastdds fastdds "$f" "$out/fastdds-shm.xml" ;;
       fast-stock) run_ours "$c" "${domain_of[$c]}" fastdds fastdds "$f" "$out/fastdds-stock.xml" ;;
+      cyc-cyc-*) run_ours "$c" "${domain_of[$c]}" cyclonedds cyclonedds "$f" "" "${c##*-}" ;;
+      fast-fast-*) run_ours "$c" "${domain_of[$c]}" fastdds fastdds "$f" "" "${c##*-}" ;;
     esac
     read -r a b d n < <(summarise "$c" "$f")
     if [[ $a == NA ]]; then
       echo "dds_latency.sh: $c round $r produced no figures:" >&2; cat "$f" >&2
       failures=$((failures + 1))
     fi
-    printf '%-10s %5d %9s %9s %9s %8s\n' "$c" "$r" "$a" "$b" "$d" "$n"
+    printf '%-20s %5d %9s %9s %9s %8s\n' "$c" "$r" "$a" "$b" "$d" "$n"
     p50s[$c]+="$a "; p90s[$c]+="$b "; p99s[$c]+="$d "
   done
 done
@@ -253,13 +289,17 @@ median() { tr ' ' '\n' | grep -v '^$' | grep -v NA | sort -g | awk '{ x[NR] = $1
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (a == "NA" || b == "NA" || b == 0) print "NA"; else printf "%.2f", a / b }'; }
 
 echo
-echo "# median over rounds; ratio = p50 / ddsperf p50 (ping -> pong)"
-printf '%-10s %9s %9s %9s %8s\n' config p50_us p90_us p99_us ratio
+echo "# median over rounds; ratio = p50 / ddsperf p50 (ping -> pong); vs_twin = p50 / the same vendors' unsecured p50"
+printf '%-20s %9s %9s %9s %8s %8s\n' config p50_us p90_us p99_us ratio vs_twin
 ref=NA
 [[ -n "${p50s[ddsperf]:-}" ]] && ref=$(echo "${p50s[ddsperf]}" | median)
 for c in "${selected[@]}"; do
   m50=$(echo "${p50s[$c]}" | median)
-  printf '%-10s %9s %9s %9s %8s\n' "$c" "$m50" "$(echo "${p90s[$c]}" | median)" "$(echo "${p99s[$c]}" | median)" \
-    "$(ratio "$m50" "$ref")"
+  twin=NA
+  case $c in
+    *-signed|*-encrypted) t=${c%-*}; [[ -n "${p50s[$t]:-}" ]] && twin=$(ratio "$m50" "$(echo "${p50s[$t]}" | median)") ;;
+  esac
+  printf '%-20s %9s %9s %9s %8s %8s\n' "$c" "$m50" "$(echo "${p90s[$c]}" | median)" "$(echo "${p99s[$c]}" | median)" \
+    "$(ratio "$m50" "$ref")" "$twin"
 done
 [[ $failures -eq 0 ]] || { echo "dds_latency.sh: $failures run(s) failed" >&2; exit 1; }

@@ -70,3 +70,22 @@ add_dependencies(deploy_files_test chassis-launch sim distributor fuzzy_pid plan
 chassis_test(health_test SOURCES health_test.cpp LIBS chassis::dds chassis::service chassis::core chassis::test_support
              LABELS integration)
 add_dependencies(health_test chassis-launch chassis-status distributor)
+
+# DDS Security: the files (security_files_test), and secured traffic between
+# processes of every vendor pairing (security_test). Keystores are made at
+# run time by chassis-security.
+chassis_test(security_files_test SOURCES security_files_test.cpp LIBS chassis::dds chassis::service chassis::test_support
+             LABELS integration)
+add_dependencies(security_files_test chassis-security sim distributor fuzzy_pid planner teleop logger)
+chassis_test(security_test SOURCES security_test.cpp LIBS chassis::dds chassis::test_support LABELS integration)
+add_dependencies(security_test chassis-security dds_probe sim distributor fuzzy_pid planner teleop logger)
+add_executable(outsider outsider.cpp)
+target_link_libraries(outsider PRIVATE chassis::options chassis::dds chassis::service)
+set_target_properties(outsider PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/tests")
+chassis_test(secured_stack_test SOURCES secured_stack_test.cpp LIBS chassis::dds chassis::service chassis::test_support
+             LABELS integration TIMEOUT 600 RUN_SERIAL)
+add_dependencies(secured_stack_test chassis-security chassis-launch chassis-experiment outsider sim distributor
+                 fuzzy_pid planner teleop logger)
+chassis_test(endpoint_table_test SOURCES endpoint_table_test.cpp LIBS chassis::dds chassis::service chassis::test_support
+             LABELS integration RUN_SERIAL)
+add_dependencies(endpoint_table_test chassis-launch chassis-status sim distributor fuzzy_pid planner teleop logger)

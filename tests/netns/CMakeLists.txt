@@ -12,7 +12,7 @@ set_target_properties(netns_operator PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJ
 chassis_test(three_hosts_test SOURCES three_hosts_test.cpp
              LIBS chassis_vehicle_network chassis_launcher chassis::mcap chassis::dds chassis::service chassis::core
                   chassis::test_support
-             LABELS integration TIMEOUT 280 RUN_SERIAL)
+             LABELS integration TIMEOUT 400 RUN_SERIAL)
 target_compile_definitions(three_hosts_test PRIVATE CHASSIS_BINARY_DIR="${PROJECT_BINARY_DIR}")
-add_dependencies(three_hosts_test chassis-launch chassis-status netns_operator sim distributor fuzzy_pid planner teleop
+add_dependencies(three_hosts_test chassis-launch chassis-status chassis-security netns_operator sim distributor fuzzy_pid planner teleop
                  logger)

@@ -26,6 +26,7 @@
 #include "chassis/dds/dds.hpp"
 #include "chassis/mcap/mcap.hpp"
 #include "chassis/service/topics.hpp"
+#include "chassis/testing/keystore.hpp"
 #include "chassis/testing/process.hpp"
 #include "deployment.hpp"
 #include "vehicle_network.hpp"
@@ -128,6 +129,7 @@ class ThreeHosts : public ::testing::Test {
   Process& launch(const std::string& host, std::vector<std::string> extra = {}) {
     std::vector<std::string> argv{testing::bin("chassis-launch"), file_, "--host", host, "--log-dir", log_dir(host),
                                   "--no-color"};
+    if (ks_) argv.insert(argv.end(), {"--keystore", ks_->path()});
     argv.insert(argv.end(), extra.begin(), extra.end());
     launchers_[host] = std::make_unique<Process>(net_->in(host, argv), iso_.env());
     return *launchers_[host];
@@ -146,6 +148,7 @@ class ThreeHosts : public ::testing::Test {
   StatusRun status(const std::string& from, std::vector<std::string> extra = {}) {
     std::vector<std::string> argv{testing::bin("chassis-status"), "--deployment", file_, "--host", from,
                                   "--for",  "3",   "--no-color"};
+    if (ks_) argv.insert(argv.end(), {"--keystore", ks_->path()});
     argv.insert(argv.end(), extra.begin(), extra.end());
     Process p(net_->in(from, argv), iso_.env());
     const int rc = p.wait(30s);
@@ -177,6 +180,7 @@ class ThreeHosts : public ::testing::Test {
   testing::DdsIsolation iso_ = testing::isolate_dds();
   testing::TempDir dir_;
   std::string file_;
+  std::unique_ptr<testing::Keystore> ks_;  // DDS Security on when set
   std::unique_ptr<testing::VehicleNetwork> net_;
   std::map<std::string, std::unique_ptr<Process>> launchers_;
   std::map<std::string, std::unique_ptr<Process>> helpers_;
@@ -184,8 +188,13 @@ class ThreeHosts : public ::testing::Test {
 
 class ThreeHostsScenario : public ThreeHosts, public ::testing::WithParamInterface<const char*> {};
 
+// The parameter: a deployment file, "+security" for the same with DDS
+// Security on (a keystore provisioned here, each host its share).
 TEST_P(ThreeHostsScenario, VehicleFollowsTheSetpointAndTheLoggerRecordsEveryTopic) {
-  ASSERT_NO_FATAL_FAILURE(build(GetParam()));
+  const std::string param = GetParam();
+  const bool secured = param.ends_with("+security");
+  ASSERT_NO_FATAL_FAILURE(build(param.substr(0, param.find('+'))));
+  if (secured) ks_ = std::make_unique<testing::Keystore>(file_);
   const auto d = launcher::load_deployment(file_, std::string(CHASSIS_BINARY_DIR) + "/bin");
   const std::string teleop = dir_.write(
       "teleop.yaml", "source: scenario\nrate_hz: 50\nscenario:\n  file: " +
@@ -205,6 +214,11 @@ TEST_P(ThreeHostsScenario, VehicleFollowsTheSetpointAndTheLoggerRecordsEveryTopi
     const std::regex row(s.name + R"(\s+)" + (s.name == "teleop" ? "finished" : "up"));
     EXPECT_TRUE(std::regex_search(st.out, row)) << s.name << "\n" << st.out;
   }
+  for (const char* host : {"controller", "planning", "logging"}) {
+    const std::regex line(std::string("host ") + host + ".*DDS Security " + (secured ? "on" : "off"));
+    EXPECT_TRUE(std::regex_search(st.out, line)) << host << "\n" << st.out;
+  }
+  EXPECT_EQ(st.out.find("not of the deployment"), std::string::npos) << st.out;
   stop_all();
 
   const auto r = read_recording(recording);
@@ -231,6 +245,7 @@ TEST_P(ThreeHostsScenario, VehicleFollowsTheSetpointAndTheLoggerRecordsEveryTopi
       if (st_sample.source == s.name + "@" + s.host) {
         seen = true;
         EXPECT_EQ(st_sample.msg.vendor.str(), want) << s.name;
+        EXPECT_EQ(st_sample.msg.identity_not_after_ns != 0, secured) << s.name;
       }
     }
     EXPECT_TRUE(seen) << "no ServiceStatus of " << s.name << " recorded";
@@ -266,10 +281,13 @@ TEST_P(ThreeHostsScenario, VehicleFollowsTheSetpointAndTheLoggerRecordsEveryTopi
 }
 
 INSTANTIATE_TEST_SUITE_P(Deployments, ThreeHostsScenario,
-                         ::testing::Values("deploy/three_hosts.yaml", "deploy/three_hosts_mixed_dds.yaml"),
+                         ::testing::Values("deploy/three_hosts.yaml", "deploy/three_hosts_mixed_dds.yaml",
+                                           "deploy/three_hosts.yaml+security"),
                          [](const auto& info) {
-                           return std::string(info.param).find("mixed") != std::string::npos ? "HalfFastDdsHalfCyclone"
-                                                                                               : "CycloneDds";
+                           const std::string p = info.param;
+                           return p.find("mixed") != std::string::npos ? "HalfFastDdsHalfCyclone"
+                                  : p.ends_with("+security")           ? "CycloneDdsSecured"
+                                                                       : "CycloneDds";
                          });
 
 // A remote-controlled operator on the planning computer (netns_operator).

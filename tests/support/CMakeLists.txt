@@ -1,5 +1,5 @@
 # Support code shared by the tests: child processes, DDS isolation, patterns.
-add_library(chassis_test_support STATIC process.cpp)
+add_library(chassis_test_support STATIC process.cpp keystore.cpp)
 add_library(chassis::test_support ALIAS chassis_test_support)
 target_include_directories(chassis_test_support PUBLIC .)
 target_link_libraries(chassis_test_support PUBLIC chassis::options chassis::msg GTest::gtest Threads::Threads)

@@ -20,6 +20,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <stdexcept>
 #include <thread>
 
 #include "analysis.hpp"
@@ -82,6 +83,10 @@ constexpr const char* kUsage =
     "                      (default: out/experiments/<date-time>)\n"
     "  --deployment FILE   the stack (default: deploy/sim.yaml)\n"
     "  --strict            exit 1 when a target is missed\n"
+    "  --keystore DIR      run the stack under DDS Security with this keystore (chassis-launch\n"
+    "                      --keystore); this tool follows the run as the identity\n"
+    "                      experiment@<host> of DIR (chassis-security add DIR experiment@local\n"
+    "                      --role experiment)\n"
     "  --analyze DIR       compute the report from the recordings of an earlier --out DIR\n"
     "\n"
     "DDS: CHASSIS_DDS and CHASSIS_DDS_DOMAIN as for every service; each run gets a\n"
@@ -93,6 +98,7 @@ struct Options {
   std::vector<std::string> tunings{"fuzzy", "fixed"};
   fs::path out;
   fs::path deployment = fs::path(CHASSIS_DEPLOY_DIR) / "sim.yaml";
+  fs::path keystore;  // empty: no DDS Security
   bool strict = false;
   bool analyze_only = false;
 };
@@ -126,6 +132,23 @@ fs::path write_teleop_config(const fs::path& dir, const fs::path& scenario) {
   return file;
 }
 
+// The keystore's experiment@<host> identity directory.
+fs::path experiment_identity(const fs::path& keystore) {
+  std::vector<fs::path> found;
+  for (const auto& host : fs::directory_iterator(keystore)) {
+    if (!host.is_directory()) continue;
+    for (const auto& id : fs::directory_iterator(host.path())) {
+      if (id.path().filename().string().rfind("experiment@", 0) == 0) found.push_back(id.path());
+    }
+  }
+  if (found.size() != 1) {
+    throw std::runtime_error(keystore.string() + ": " + (found.empty() ? "no" : "more than one") +
+                             " experiment@<host> identity (chassis-security add " + keystore.string() +
+                             " experiment@local --role experiment)");
+  }
+  return found.front();
+}
+
 // Runs the stack once; returns whether it ran to the scenario's end.
 bool run_stack(const Options& o, const std::string& label, const fs::path& dir, const fs::path& scenario,
                const std::string& tuning) {
@@ -144,6 +167,10 @@ bool run_stack(const Options& o, const std::string& label, const fs::path& dir, 
                                 "recorder=-o",
                                 "--arg-for",
                                 "recorder=" + (dir / "run.mcap").string()};
+  if (!o.keystore.empty()) {
+    argv.push_back("--keystore");
+    argv.push_back(o.keystore.string());
+  }
   if (tuning == "fixed") {
     argv.push_back("--config-for");
     argv.push_back("fuzzy_pid=" + (fs::path(CHASSIS_DEPLOY_DIR) / "config" / "fuzzy_pid_fixed.yaml").string());
@@ -154,6 +181,7 @@ bool run_stack(const Options& o, const std::string& label, const fs::path& dir, 
   // Progress comes from the run's own traffic.
   auto po = cs::dds::ParticipantOptions::from_environment("chassis-experiment");
   po.partition = partition;
+  if (!o.keystore.empty()) po.security = cs::dds::SecurityFiles::in_directory(experiment_identity(o.keystore).string());
   cs::dds::Participant p(po);
   std::mutex m;
   cs::msg::Odometry truth{};
@@ -277,6 +305,8 @@ int main(int argc, char** argv) {
       o.deployment = fs::absolute(value());
     } else if (a == "--strict") {
       o.strict = true;
+    } else if (a == "--keystore") {
+      o.keystore = fs::absolute(value());
     } else if (a == "--analyze") {
       o.out = value();
       o.analyze_only = true;

@@ -4,6 +4,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "chassis/dds/dds.hpp"
 #include "chassis/service/endpoints.hpp"
 
 namespace chassis::launcher {
@@ -35,6 +36,30 @@ std::vector<Identity> identities(const Deployment& d) {
 std::filesystem::path identity_dir(const std::filesystem::path& keystore, const std::string& host,
                                    const std::string& name) {
   return keystore / host / name;
+}
+
+void check_host_share(const Deployment& d, const HostSpec& host) {
+  if (!d.secured()) return;
+  std::string problems;
+  for (const auto& id : identities(d)) {
+    if (id.host != host.name) continue;
+    const auto dir = identity_dir(d.keystore, host.name, id.name);
+    if (!std::filesystem::is_directory(dir)) {
+      problems += "\n  " + id.name + ": no identity directory " + dir.string();
+      continue;
+    }
+    try {
+      (void)dds::check_security_files(dds::SecurityFiles::in_directory(dir.string()));
+    } catch (const dds::Error& e) {
+      problems += "\n  " + id.name + ": " + e.what();
+    }
+  }
+  if (!problems.empty()) {
+    throw std::runtime_error("DDS Security: host " + host.name + "'s share of the keystore " + d.keystore.string() +
+                             " is not usable:" + problems +
+                             "\n(provision it with chassis-security provision " + d.file.string() +
+                             ", and copy the host " + (d.keystore / host.name).string() + "/)");
+  }
 }
 
 std::string default_vendor() {

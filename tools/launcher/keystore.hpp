@@ -44,6 +44,12 @@ std::filesystem::path identity_dir(const std::filesystem::path& keystore, const 
 // (CHASSIS_DDS, else Cyclone DDS).
 void check_secured_vendors(const Deployment& d, const std::string& default_vendor);
 
+// Checks, before anything starts, that `host`'s share of the keystore holds
+// every identity of the host and that each passes the checks of libs/dds
+// (check_security_files): throws std::runtime_error with one line per
+// problem, naming the file.
+void check_host_share(const Deployment& d, const HostSpec& host);
+
 // The vendor a process started here runs when the deployment names none:
 // CHASSIS_DDS, else Cyclone DDS.
 std::string default_vendor();

@@ -11,6 +11,7 @@
 #include "chassis/dds/dds.hpp"
 #include "dds_config.hpp"
 #include "deployment.hpp"
+#include "keystore.hpp"
 #include "supervisor.hpp"
 #include "systemd.hpp"
 
@@ -37,6 +38,8 @@ constexpr const char* kUsage =
     "  --arg-for NAME=ARG      append ARG to service NAME's arguments (repeatable)\n"
     "  --skip NAME        leave service NAME out (repeatable), e.g. to run it by hand\n"
     "  --bin-dir DIR      where service executables are (default: the build's bin/, then PATH)\n"
+    "  --keystore DIR     DDS Security on, each process with its identity from DIR/<host>/\n"
+    "                     (chassis-security provision; overrides the file's security.keystore)\n"
     "  --check            validate the file and print the plan (every host's without --host)\n"
     "  --write-dds-config DIR  write the host's cyclonedds.xml and fastdds.xml into DIR and exit\n"
     "  --install          install the host's services as systemd units and enable its target\n"
@@ -59,8 +62,10 @@ std::string default_log_dir(const std::string& name) {
 
 void print_plan(const chassis::launcher::Deployment& d, const chassis::launcher::HostSpec& h) {
   using namespace chassis::launcher;
-  std::printf("host '%s' (%s%s%s)%s\n", h.name.c_str(), h.address.c_str(), h.interface.empty() ? "" : ", ",
-              h.interface.c_str(), d.multi_host() ? ", DDS configuration generated for it" : "");
+  std::printf("host '%s' (%s%s%s)%s, DDS Security %s%s\n", h.name.c_str(), h.address.c_str(),
+              h.interface.empty() ? "" : ", ", h.interface.c_str(),
+              d.multi_host() ? ", DDS configuration generated for it" : "", d.secured() ? "on: " : "off",
+              d.secured() ? (d.keystore / h.name).c_str() : "");
   for (const auto* s : d.services_on(h.name)) {
     const DdsSettings dds = d.dds_for(*s);
     std::string cmd;
@@ -109,6 +114,8 @@ int main(int argc, char** argv) {
       overrides.skip.push_back(value());
     } else if (a == "--bin-dir") {
       bin_dir = value();
+    } else if (a == "--keystore") {
+      overrides.keystore = value();
     } else if (a == "--check") {
       check = true;
     } else if (a == "--write-dds-config") {
@@ -151,6 +158,7 @@ int main(int argc, char** argv) {
   }
   try {
     const Deployment d = load_deployment(file, bin_dir, overrides);
+    check_secured_vendors(d, default_vendor());
     if (check && host.empty() && d.hosts.size() > 1) {
       // No host chosen: the whole plan, host by host.
       std::printf("%s: deployment '%s', %zu hosts\n", d.file.c_str(), d.name.c_str(), d.hosts.size());
@@ -178,6 +186,7 @@ int main(int argc, char** argv) {
                   dds_out.c_str(), dds_out.c_str(), h.name.c_str(), dds_out.c_str());
       return 0;
     }
+    if (install) check_host_share(d, h);
     if (install || uninstall) {
       InstallOptions io;
       io.root = root;
@@ -188,6 +197,7 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
+    check_host_share(d, h);
     SupervisorOptions o;
     o.log_dir = log_dir.empty() ? default_log_dir(d.name) : log_dir;
     o.color = color;

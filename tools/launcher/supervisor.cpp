@@ -18,6 +18,7 @@
 
 #include "chassis/core/clock.hpp"
 #include "chassis/service/topics.hpp"
+#include "keystore.hpp"
 
 extern char** environ;
 
@@ -47,13 +48,15 @@ bool failed(int status) { return !(WIFEXITED(status) && WEXITSTATUS(status) == 0
 }  // namespace
 
 dds::ParticipantOptions participant_options_for(const Deployment& d, const HostSpec& host, std::string name,
-                                                const std::filesystem::path& dds_config_dir) {
+                                                const std::filesystem::path& dds_config_dir,
+                                                const std::string& identity) {
   auto o = dds::ParticipantOptions::from_environment(std::move(name));
   const DdsSettings s = d.dds_for_host(host.name);
   if (s.vendor) o.vendor = *dds::parse_vendor(*s.vendor);
   if (s.domain) o.domain_id = *s.domain;
   if (s.partition) o.partition = *s.partition;
   if (!dds_config_dir.empty()) o.vendor_config_dir = dds_config_dir.string();
+  if (d.secured()) o.security = dds::SecurityFiles::in_directory(identity_dir(d.keystore, host.name, identity).string());
   return o;
 }
 
@@ -93,7 +96,8 @@ Supervisor::Supervisor(const Deployment& deployment, const HostSpec& host, Super
   // After sigprocmask above: the vendor's threads inherit the blocked mask.
   start_wall_ns_ = clock::wall_ns();
   participant_ = std::make_unique<dds::Participant>(
-      participant_options_for(deployment_, host_, "chassis-launch@" + host_.name, options_.dds_config_dir));
+      participant_options_for(deployment_, host_, "chassis-launch@" + host_.name, options_.dds_config_dir,
+                              "launcher@" + host_.name));
   status_writer_ = topics::writer(*participant_, topics::launcher_status);
   diagnostics_ = topics::writer(*participant_, topics::diagnostics);
   // The other hosts' launchers: their reports' stamps against our clock.
@@ -154,6 +158,9 @@ bool Supervisor::spawn(Child& c) {
   };
   apply(deployment_.dds_for(s));
   if (!options_.dds_config_dir.empty()) env["CHASSIS_DDS_CONFIG_DIR"] = options_.dds_config_dir.string();
+  if (deployment_.secured()) {
+    env["CHASSIS_DDS_SECURITY"] = identity_dir(deployment_.keystore, host_.name, s.name + "@" + host_.name).string();
+  }
   env["CHASSIS_HOST"] = host_.name;
   if (s.priority > 0) env["CHASSIS_RT_PRIORITY"] = std::to_string(s.priority);
   for (const auto& [k, v] : s.env) env[k] = v;
@@ -337,6 +344,9 @@ void Supervisor::publish_status() {
   m.pid = static_cast<std::int32_t>(getpid());
   m.start_stamp_ns = start_wall_ns_;
   m.stopping = stopping_;
+  if (const auto& id = participant_->identity()) {
+    m.identity_not_after_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(id->not_after.time_since_epoch()).count();
+  }
   m.count = static_cast<std::uint32_t>(children_.size());
   for (std::size_t i = 0; i < children_.size(); ++i) {
     const Child& c = children_[i];
@@ -485,8 +495,9 @@ void Supervisor::shutdown() {
 }
 
 int Supervisor::run() {
-  say("deployment %s, host %s: %zu services; logs in %s", deployment_.name.c_str(), host_.name.c_str(),
-      children_.size(), options_.log_dir.c_str());
+  say("deployment %s, host %s: %zu services; logs in %s; DDS Security %s%s", deployment_.name.c_str(),
+      host_.name.c_str(), children_.size(), options_.log_dir.c_str(), deployment_.secured() ? "on, identities in " : "off",
+      deployment_.secured() ? (deployment_.keystore / host_.name).c_str() : "");
   for (auto& c : children_) {
     if (stopping_) break;
     if (!spawn(c) || !wait_ready(c)) {

@@ -31,10 +31,12 @@ struct SupervisorOptions {
 };
 
 // The participant options of a process of `host`: the environment's
-// CHASSIS_DDS* under the deployment's settings for the host, and the
-// generated configuration directory if there is one.
+// CHASSIS_DDS* under the deployment's settings for the host, the generated
+// configuration directory if there is one, and with security on the
+// identity `identity` ("launcher@<host>", "status@<host>") of the keystore.
 dds::ParticipantOptions participant_options_for(const Deployment& d, const HostSpec& host, std::string name,
-                                                const std::filesystem::path& dds_config_dir);
+                                                const std::filesystem::path& dds_config_dir,
+                                                const std::string& identity);
 
 class Supervisor {
  public:

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "dds_config.hpp"
+#include "keystore.hpp"
 
 extern char** environ;
 
@@ -49,6 +50,7 @@ std::map<std::string, std::string> environment(const Deployment& d, const HostSp
   if (dds.domain) env["CHASSIS_DDS_DOMAIN"] = std::to_string(*dds.domain);
   if (dds.partition) env["CHASSIS_DDS_PARTITION"] = *dds.partition;
   if (!o.dds_config_dir.empty()) env["CHASSIS_DDS_CONFIG_DIR"] = o.dds_config_dir.string();
+  if (d.secured()) env["CHASSIS_DDS_SECURITY"] = identity_dir(d.keystore, host.name, s.name + "@" + host.name).string();
   env["CHASSIS_HOST"] = host.name;
   if (s.priority > 0) env["CHASSIS_RT_PRIORITY"] = std::to_string(s.priority);
   for (const auto& [k, v] : s.env) {

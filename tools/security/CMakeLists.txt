@@ -8,5 +8,5 @@ target_link_libraries(chassis_security_tool
   PUBLIC chassis::options chassis_launcher OpenSSL::Crypto
   PRIVATE chassis::service chassis::config)
 
-chassis_executable(chassis-security SOURCES main.cpp LIBS chassis_security_tool chassis::dds chassis::config CLI11::CLI11)
+chassis_executable(chassis-security SOURCES main.cpp LIBS chassis_security_tool chassis::dds chassis::config chassis::service CLI11::CLI11)
 target_compile_definitions(chassis-security PRIVATE CHASSIS_BIN_DIR="${PROJECT_BINARY_DIR}/bin")

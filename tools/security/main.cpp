@@ -9,6 +9,7 @@
 
 #include "chassis/config/config.hpp"
 #include "chassis/dds/dds.hpp"
+#include "chassis/service/endpoints.hpp"
 #include "deployment.hpp"
 #include "keystore_ops.hpp"
 #include "pki.hpp"
@@ -71,6 +72,8 @@ int main(int argc, char** argv) {
   add->add_option("identity", name, "<who>@<host>")->required();
   add->add_option("--publish", publish, "topic (pattern) it may publish; repeatable")->delimiter(',');
   add->add_option("--subscribe", subscribe, "topic (pattern) it may subscribe to; repeatable")->delimiter(',');
+  std::string role;
+  add->add_option("--role", role, "and what this row of the endpoint table writes and reads (e.g. experiment)");
   add->add_option("--days", days, "validity, days")->capture_default_str()->check(CLI::Range(1, 36500));
 
   auto* list = app.add_subcommand("list", "the identities of a keystore, their validity and revocations");
@@ -105,6 +108,15 @@ int main(int argc, char** argv) {
     } else if (revoke->parsed()) {
       sec::revoke(keystore, name, std::cout);
     } else if (add->parsed()) {
+      if (!role.empty()) {
+        const auto* row = cs::endpoints::find(role);
+        if (row == nullptr) {
+          std::fprintf(stderr, "chassis-security: --role %s: no such row in the endpoint table\n", role.c_str());
+          return 64;
+        }
+        for (auto t : row->writes) publish.emplace_back(t);
+        for (auto t : row->reads) subscribe.emplace_back(t);
+      }
       sec::add(keystore, name, publish, subscribe, days, std::cout);
     } else if (list->parsed()) {
       sec::list(keystore, std::cout);

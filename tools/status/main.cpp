@@ -35,12 +35,16 @@ constexpr const char* kUsage =
     "host, every service's state (from its launcher and from the process itself),\n"
     "pid, uptime, restarts, DDS vendor, RT loop statistics (latency p99, overruns =\n"
     "missed deadlines), the warnings and errors published meanwhile, the e-stop, and\n"
-    "each host's clock offset from this one's (docs/deployment.md, \"Health\").\n"
+    "each host's clock offset from this one's (docs/deployment.md, \"Health\"); under DDS\n"
+    "Security each host's state and each identity's expiry, and with a deployment any\n"
+    "participant on the domain that is not the deployment's (docs/security.md).\n"
     "\n"
     "  --deployment FILE    what should run where: missing services count as problems;\n"
     "                       for several computers, also this host's DDS configuration\n"
     "  --host NAME          the deployment host this runs on (default: hostname, or the only one)\n"
     "  --skip NAME          a service the launcher was told to --skip: not expected (repeatable)\n"
+    "  --keystore DIR       the stack runs DDS Security: listen as this host's status@<host>\n"
+    "                       identity from DIR (default: the deployment's security.keystore)\n"
     "  --for SECONDS        how long to listen (default 3; reports come every second)\n"
     "  --watch              print again every second until Ctrl-C\n"
     "  --clock-threshold-ms MS  flag a host whose clock is further off (default: the\n"
@@ -93,6 +97,8 @@ int main(int argc, char** argv) {
       host = value();
     } else if (a == "--skip") {
       overrides.skip.push_back(value());
+    } else if (a == "--keystore") {
+      overrides.keystore = value();
     } else if (a == "--for") {
       listen_s = number(0.1);
     } else if (a == "--watch") {
@@ -109,8 +115,8 @@ int main(int argc, char** argv) {
       return 64;
     }
   }
-  if ((!host.empty() || !overrides.skip.empty()) && file.empty()) {
-    std::fprintf(stderr, "chassis-status: --host and --skip go with --deployment\n");
+  if ((!host.empty() || !overrides.skip.empty() || !overrides.keystore.empty()) && file.empty()) {
+    std::fprintf(stderr, "chassis-status: --host, --skip and --keystore go with --deployment\n");
     return 64;
   }
 
@@ -137,7 +143,8 @@ int main(int argc, char** argv) {
         dds_dir.path = tmpl;
         cs::launcher::write_vendor_configs(*deployment, h, dds_dir.path);
       }
-      options = cs::launcher::participant_options_for(*deployment, h, "chassis-status@" + h.name, dds_dir.path);
+      options = cs::launcher::participant_options_for(*deployment, h, "chassis-status@" + h.name, dds_dir.path,
+                                                      "status@" + h.name);
     } else {
       settings.local_host = cs::service::host_name();
       options.name = "chassis-status@" + settings.local_host;
@@ -177,6 +184,16 @@ int main(int argc, char** argv) {
     auto estops = cs::topics::reader(p, cs::topics::estop, [&](const cs::msg::EStop& e, const cs::dds::SampleInfo&) {
       std::lock_guard l(m);
       heard.estops[e.header.source.str()] = e;
+    });
+    heard.self = options.name;
+    // Who else is on the domain (strangers: participants not of the deployment).
+    p.watch_participants([&](const cs::dds::DiscoveredParticipant& d) {
+      std::lock_guard l(m);
+      if (d.alive || d.refused) {
+        heard.participants[d.guid] = {d.name, d.identity, d.refused};
+      } else {
+        heard.participants.erase(d.guid);
+      }
     });
     heard.listen_start_ns = now();
 

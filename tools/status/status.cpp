@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <set>
 
 namespace chassis::status {
@@ -63,6 +64,7 @@ ServiceRow judge(const std::string& name, const std::string& host, const Observe
   if (own != nullptr) {
     row.pid = own->msg.pid;
     row.vendor = own->msg.vendor.str();
+    row.identity_not_after_ns = own->msg.identity_not_after_ns;
     row.up_s = seconds(now_wall_ns - own->msg.start_stamp_ns);
   }
   if (auto it = heard.loops.find(source); it != heard.loops.end() && seconds(now_ns - it->second.received_ns) <= settings.stale_s) {
@@ -231,6 +233,31 @@ Report evaluate(const Observed& heard, const launcher::Deployment* deployment, c
       hr.services.push_back(std::move(row));
     }
 
+    // DDS Security: every process that reports says whether it runs with an
+    // identity, and until when.
+    int secured = 0, plain = 0;
+    if (launcher != nullptr) {
+      (launcher->identity_not_after_ns != 0 ? secured : plain) += 1;
+      hr.launcher_identity_not_after_ns = launcher->identity_not_after_ns;
+    }
+    for (const auto& row : hr.services) {
+      if (row.identity_not_after_ns < 0 || row.verdict == Verdict::Missing) continue;
+      (row.identity_not_after_ns != 0 ? secured : plain) += 1;
+    }
+    hr.security = secured > 0 && plain > 0 ? "mixed" : secured > 0 ? "on" : plain > 0 ? "off" : "";
+    if (hr.security == "mixed") {
+      r.problems.push_back(host + ": DDS Security on for some processes and off for others");
+    }
+    const auto warn_ns = static_cast<std::int64_t>(settings.identity_warn_days * 86400e9);
+    auto check_expiry = [&](const std::string& who, std::int64_t not_after) {
+      if (not_after > 0 && not_after - now_wall_ns < warn_ns) {
+        r.problems.push_back(format("%s: its identity expires in %.1f days (chassis-security reissue)", who.c_str(),
+                                    static_cast<double>(not_after - now_wall_ns) / 86400e9));
+      }
+    };
+    check_expiry("launcher@" + host, hr.launcher_identity_not_after_ns);
+    for (const auto& row : hr.services) check_expiry(row.name + "@" + host, row.identity_not_after_ns);
+
     hr.clock = clocks.estimate(host, now_ns);
     if (hr.clock && hr.clock->conclusive() && std::abs(hr.clock->offset_ms) > settings.max_clock_offset_ms) {
       hr.clock_off = true;
@@ -252,8 +279,46 @@ Report evaluate(const Observed& heard, const launcher::Deployment* deployment, c
   for (const auto& [source, e] : heard.estops) {
     if (e.engaged) r.estops.push_back(source + ": " + e.reason.str());
   }
+
+  // Participants that are not the deployment's: by the name they announce,
+  // or under security by the identity they authenticated as.
+  if (deployment != nullptr) {
+    std::set<std::string> ours{heard.self};
+    for (const auto& s : deployment->services) ours.insert(s.name + "@" + s.host);
+    for (const auto& h : deployment->hosts) {
+      for (const char* tool : {"chassis-launch@", "chassis-status@", "launcher@", "status@"}) ours.insert(tool + h.name);
+    }
+    for (const auto& [guid, p] : heard.participants) {
+      if (p.refused) {
+        r.strangers.push_back(format("GUID %s: refused by authentication (no valid identity)", guid.c_str()));
+      } else if (!ours.contains(p.identity) && !ours.contains(p.name.substr(0, p.name.find('/')))) {
+        // (A process may have more participants than one, named
+        // "<service>@<host>/<purpose>": the recorder's recording one.)
+        r.strangers.push_back(format("%s (GUID %s%s%s)", p.name.empty() ? "unnamed" : p.name.c_str(), guid.c_str(),
+                                     p.identity.empty() ? "" : ", identity ", p.identity.c_str()));
+      }
+    }
+  }
   return r;
 }
+
+namespace {
+
+// "2027-12-18 10:00 UTC" for a CLOCK_REALTIME stamp.
+std::string date(std::int64_t wall_ns) {
+  const std::time_t t = static_cast<std::time_t>(wall_ns / 1'000'000'000);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M UTC", &tm);
+  return buf;
+}
+
+bool any_launcher_identity(const Report& r) {
+  return std::any_of(r.hosts.begin(), r.hosts.end(), [](const HostReport& h) { return h.launcher_identity_not_after_ns > 0; });
+}
+
+}  // namespace
 
 std::string render(const Report& r, bool color) {
   const char* bold = color ? "\033[1m" : "";
@@ -267,6 +332,11 @@ std::string render(const Report& r, bool color) {
     if (!h.address.empty()) out += " " + h.address;
     if (h.local) out += " (this host)";
     out += "  launcher " + h.launcher;
+    if (!h.security.empty()) {
+      out += "  DDS Security " + (h.security == "on" ? std::string(green) + "on" + off
+                                  : h.security == "off" ? std::string("off")
+                                                        : std::string(red) + h.security + off);
+    }
     if (h.clock) {
       out += format("  clock %s%+.2f ms%s (%d samples)", h.clock_off ? red : "", h.clock->offset_ms,
                     h.clock_off ? off : "", h.clock->samples);
@@ -282,8 +352,24 @@ std::string render(const Report& r, bool color) {
                     s.state.substr(0, 40).c_str(), pid.c_str(), duration(s.up_s).c_str(), restarts.c_str(),
                     s.vendor.empty() ? "-" : s.vendor.c_str(), s.loop.c_str());
       if (!s.expected) out += "    (not in the deployment)\n";
+      if (s.identity_not_after_ns > 0) {
+        out += format("    identity %s@%s until %s\n", s.name.c_str(), h.name.c_str(),
+                      date(s.identity_not_after_ns).c_str());
+      }
     }
     for (const auto& d : h.diagnostics) out += "  " + d + "\n";
+  }
+  if (any_launcher_identity(r)) {
+    for (const auto& h : r.hosts) {
+      if (h.launcher_identity_not_after_ns > 0) {
+        out += format("identity launcher@%s until %s\n", h.name.c_str(), date(h.launcher_identity_not_after_ns).c_str());
+      }
+    }
+  }
+  if (!r.strangers.empty()) {
+    out += format("%s%zu participant%s not of the deployment:%s\n", red, r.strangers.size(),
+                  r.strangers.size() == 1 ? "" : "s", off);
+    for (const auto& s : r.strangers) out += "  " + s + "\n";
   }
   if (r.estops.empty()) {
     out += "e-stop: released\n";

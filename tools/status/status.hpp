@@ -25,6 +25,13 @@ struct Heard {
   std::int64_t received_ns = 0;  // CLOCK_MONOTONIC when taken
 };
 
+// A participant on the domain, from DDS discovery.
+struct SeenParticipant {
+  std::string name;      // what it announces ("<service>@<host>"), may be empty
+  std::string identity;  // under DDS Security, the identity it authenticated as
+  bool refused = false;  // it failed authentication (Fast DDS reports these)
+};
+
 // Everything heard while listening. Sources are header.source, "<service>@<host>".
 struct Observed {
   std::map<std::string, Heard<msg::ServiceStatus>> services;  // by source
@@ -33,6 +40,8 @@ struct Observed {
   std::vector<Heard<msg::Diagnostic>> diagnostics;             // in arrival order
   std::map<std::string, msg::EStop> estops;                    // latest by source
   launcher::ClockOffsetEstimator clocks;
+  std::map<std::string, SeenParticipant> participants;         // by GUID prefix
+  std::string self;                                             // this tool's participant name
   std::int64_t listen_start_ns = 0;                            // CLOCK_MONOTONIC
 
   // Every sample goes through here: it feeds the clock estimate of its host.
@@ -59,6 +68,7 @@ struct ServiceRow {
   std::string vendor;
   std::string loop;      // "RT 80, p99 41 us, 0 overruns of 12100" for a service with LoopStats
   bool expected = true;  // in the deployment (or no deployment given)
+  std::int64_t identity_not_after_ns = -1;  // DDS Security: its identity's end; 0 none; -1 not heard
 };
 
 struct HostReport {
@@ -68,6 +78,10 @@ struct HostReport {
   std::string launcher;  // "pid 812, up 2m03s" / "silent 5.1 s" / "not heard"
   std::optional<launcher::ClockOffsetEstimator::Estimate> clock;
   bool clock_off = false;
+  // DDS Security on the host, from its processes' reports: "on", "off",
+  // "mixed" (some processes with an identity, some without), "" not heard.
+  std::string security;
+  std::int64_t launcher_identity_not_after_ns = 0;
   std::vector<ServiceRow> services;
   std::vector<std::string> diagnostics;  // warnings and worse heard while listening, newest first
 };
@@ -77,6 +91,9 @@ struct Report {
   std::vector<HostReport> hosts;
   std::vector<std::string> estops;    // "fuzzy_pid@controller: wheel targets lost ..."
   std::vector<std::string> problems;  // one line per expected service not up, per bad clock
+  // Participants on the domain that are not the deployment's (with a
+  // deployment only): "<name> (GUID <prefix>)", "refused by authentication".
+  std::vector<std::string> strangers;
 };
 
 struct Settings {
@@ -84,6 +101,7 @@ struct Settings {
   double max_clock_offset_ms = 5.0;
   std::string local_host;           // for "(this host)"
   std::size_t diagnostics_per_host = 6;
+  double identity_warn_days = 30;   // an identity that ends sooner is a problem (re-issue it)
 };
 
 // Judges what was heard; `deployment` (optional) says what should run where.

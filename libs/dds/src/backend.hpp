@@ -56,6 +56,7 @@ class ParticipantBackend : public std::enable_shared_from_this<ParticipantBacken
   virtual ReaderPtr create_reader(std::string_view topic, const EndpointType& type, const Qos& qos,
                                   SampleCallback on_sample, RawCallback on_raw, ReaderEvents events) = 0;
   virtual void watch_discovery(std::function<void(const DiscoveredEndpoint&)> cb) = 0;
+  virtual void watch_participants(std::function<void(const DiscoveredParticipant&)> cb) = 0;
 
  private:
   ParticipantOptions options_;

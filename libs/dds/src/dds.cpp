@@ -130,6 +130,10 @@ void Participant::watch_discovery(std::function<void(const DiscoveredEndpoint&)>
   impl_->watch_discovery(std::move(on_endpoint));
 }
 
+void Participant::watch_participants(std::function<void(const DiscoveredParticipant&)> on_participant) {
+  impl_->watch_participants(std::move(on_participant));
+}
+
 RawWriter::RawWriter(const Participant& p, std::string_view topic, std::string_view type_name, const Qos& qos,
                      WriterEvents events) {
   detail::EndpointType type{std::string(type_name), std::nullopt, true};

@@ -44,6 +44,10 @@ const std::vector<Row>& rows() {
       // chassis-launch: its host's LauncherStatus, and the others' for
       // their clock offsets.
       {"launcher", {t::launcher_status.name, t::diagnostics.name}, {t::launcher_status.name}},
+      // chassis-experiment follows a simulated run's progress (it is no
+      // deployment service: give it an identity with `chassis-security add
+      // --role experiment`).
+      {"experiment", {}, {t::true_pose.name, t::body_setpoint.name, t::operator_input.name}},
       // chassis-status: reads only.
       {"status",
        {},

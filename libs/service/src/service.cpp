@@ -38,7 +38,8 @@ Args parse_args(int argc, char** argv, std::string_view default_name, std::strin
                  "  --config FILE  YAML configuration (see the service's README)\n"
                  "  --name NAME    service name in logs and message headers (default: %.*s)\n\n"
                  "DDS: CHASSIS_DDS=fastdds|cyclonedds, CHASSIS_DDS_DOMAIN, CHASSIS_DDS_PARTITION,\n"
-                 "CHASSIS_DDS_CONFIG (vendor XML); a `dds:` section in the configuration overrides them.\n",
+                 "CHASSIS_DDS_CONFIG (vendor XML), CHASSIS_DDS_SECURITY (identity directory, docs/security.md);\n"
+                 "a `dds:` section in the configuration overrides them.\n",
                  static_cast<int>(default_name.size()), default_name.data(), static_cast<int>(summary.size()),
                  summary.data(), argv[0], static_cast<int>(default_name.size()), default_name.data());
   };
@@ -73,7 +74,8 @@ config::Node load_config(const Args& a) {
 }
 
 // The configuration's `dds:` section over the environment's settings.
-dds::ParticipantOptions participant_options(const config::Node& root, const std::string& name) {
+dds::ParticipantOptions participant_options(const config::Node& root, const std::string& name,
+                                            const std::filesystem::path& base) {
   auto o = dds::ParticipantOptions::from_environment(name);
   if (auto d = root.child("dds")) {
     o.vendor = d->get_enum_or<dds::Vendor>("vendor", o.vendor,
@@ -81,6 +83,11 @@ dds::ParticipantOptions participant_options(const config::Node& root, const std:
     o.domain_id = d->get_or<std::uint32_t>("domain", o.domain_id, config::in_range(0u, 232u));
     o.partition = d->get_or<std::string>("partition", o.partition);
     if (auto xml = d->find<std::string>("vendor_config")) o.vendor_config = *xml;
+    // An identity directory (chassis-security), relative to this file.
+    if (auto dir = d->find<std::string>("security")) {
+      const std::filesystem::path p(*dir);
+      o.security = dds::SecurityFiles::in_directory((p.is_absolute() ? p : base / p).string());
+    }
   }
   return o;
 }
@@ -125,6 +132,10 @@ class Service::StatusReporter {
     sample_.start_stamp_ns = clock::wall_ns();
     sample_.vendor = dds::to_string(p.vendor());
     sample_.domain = p.options().domain_id;
+    if (p.identity()) {
+      sample_.identity_not_after_ns =
+          std::chrono::duration_cast<std::chrono::nanoseconds>(p.identity()->not_after.time_since_epoch()).count();
+    }
     thread_ = std::thread([this] { run(); });
   }
   ~StatusReporter() {
@@ -201,12 +212,15 @@ Service::Service(int argc, char** argv, std::string_view default_name, std::stri
   log::set_component(service_);
   config_path_ = a.config;
   config_ = load_config(a);
-  auto options = participant_options(config_, name_);
+  auto options = participant_options(
+      config_, name_, config_path_ ? std::filesystem::absolute(*config_path_).parent_path() : std::filesystem::path("."));
   participant_ = std::make_unique<dds::Participant>(options);
   diagnostics_ = topics::writer(*participant_, topics::diagnostics);
   status_ = std::make_unique<StatusReporter>(*this, *participant_, state_);
-  log::info("DDS %s, domain %u%s%s", std::string(dds::to_string(options.vendor)).c_str(), options.domain_id,
-            options.partition.empty() ? "" : ", partition ", options.partition.c_str());
+  log::info("DDS %s, domain %u%s%s%s%s", std::string(dds::to_string(options.vendor)).c_str(), options.domain_id,
+            options.partition.empty() ? "" : ", partition ", options.partition.c_str(),
+            participant_->secure() ? ", DDS Security as " : "",
+            participant_->secure() ? participant_->identity()->name.c_str() : "");
 }
 
 Service::~Service() {

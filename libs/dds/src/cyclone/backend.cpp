@@ -424,6 +424,7 @@ class CycloneParticipant final : public ParticipantBackend {
     {
       std::lock_guard lock(discovery_mutex_);
       on_discovery_ = nullptr;
+      on_participant_ = nullptr;
     }
     dds_delete(participant_);  // deletes every contained entity, waiting for listeners
     DomainRegistry::release(options().domain_id);
@@ -510,7 +511,67 @@ class CycloneParticipant final : public ParticipantBackend {
     if (pub < 0 || sub < 0) throw Error("Cyclone DDS could not read its built-in topics");
   }
 
+  void watch_participants(std::function<void(const DiscoveredParticipant&)> cb) override {
+    {
+      std::lock_guard lock(discovery_mutex_);
+      on_participant_ = std::move(cb);
+      if (participants_started_) {
+        if (on_participant_) {
+          for (const auto& [handle, p] : participants_) on_participant_(p);
+        }
+        return;
+      }
+      participants_started_ = true;
+    }
+    // As in watch_discovery: created without the lock its listener takes.
+    dds_listener_t* l = dds_create_listener(this);
+    dds_lset_data_available(l, &CycloneParticipant::on_builtin_participants);
+    const dds_entity_t r = dds_create_reader(participant_, DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, l);
+    dds_delete_listener(l);
+    if (r < 0) throw Error("Cyclone DDS could not read its built-in participant topic: " + rc_text(r));
+  }
+
  private:
+  static void on_builtin_participants(dds_entity_t rd, void* arg) {
+    auto* self = static_cast<CycloneParticipant*>(arg);
+    void* samples[16] = {};
+    dds_sample_info_t infos[16];
+    std::lock_guard lock(self->discovery_mutex_);
+    while (true) {
+      const dds_return_t n = dds_take(rd, samples, infos, 16, 16);
+      if (n <= 0) break;
+      for (dds_return_t i = 0; i < n; ++i) {
+        const auto* bp = static_cast<const dds_builtintopic_participant_t*>(samples[i]);
+        const dds_instance_handle_t h = infos[i].instance_handle;
+        DiscoveredParticipant p;
+        if (infos[i].valid_data) {
+          std::array<std::uint8_t, 16> guid{};
+          std::memcpy(guid.data(), bp->key.v, guid.size());
+          p.guid = guid_hex(bp->key).substr(0, 24);
+          p.identity = std::string(self->identity_of(guid));
+          char* name = nullptr;
+          if (bp->qos != nullptr && dds_qget_entity_name(bp->qos, &name) && name != nullptr) {
+            p.name = name;
+            dds_free(name);
+          }
+          p.alive = infos[i].instance_state == DDS_IST_ALIVE;
+        } else {
+          auto it = self->participants_.find(h);
+          if (it == self->participants_.end()) continue;
+          p = it->second;
+          p.alive = false;
+        }
+        if (p.alive) {
+          self->participants_[h] = p;
+        } else {
+          self->participants_.erase(h);
+        }
+        if (self->on_participant_) self->on_participant_(p);
+      }
+      dds_return_loan(rd, samples, n);
+    }
+  }
+
   std::shared_ptr<CycloneParticipant> self() {
     return std::static_pointer_cast<CycloneParticipant>(shared_from_this());
   }
@@ -587,6 +648,9 @@ class CycloneParticipant final : public ParticipantBackend {
   std::recursive_mutex discovery_mutex_;
   std::function<void(const DiscoveredEndpoint&)> on_discovery_;
   std::map<dds_instance_handle_t, DiscoveredEndpoint> known_;
+  bool participants_started_ = false;  // under discovery_mutex_
+  std::function<void(const DiscoveredParticipant&)> on_participant_;
+  std::map<dds_instance_handle_t, DiscoveredParticipant> participants_;
 };
 
 }  // namespace

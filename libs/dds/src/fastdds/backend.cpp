@@ -21,6 +21,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/common/SerializedPayload.h>
 
+#include <array>
 #include <cstring>
 #include <atomic>
 #include <map>
@@ -411,6 +412,7 @@ class FastParticipant final : public ParticipantBackend, public fdds::DomainPart
     {
       std::lock_guard lock(discovery_mutex_);
       on_discovery_ = nullptr;
+      on_participant_ = nullptr;
     }
     participant_->set_listener(nullptr);
     participant_->delete_contained_entities();
@@ -494,6 +496,31 @@ class FastParticipant final : public ParticipantBackend, public fdds::DomainPart
     }
   }
 
+  void watch_participants(std::function<void(const DiscoveredParticipant&)> cb) override {
+    std::lock_guard lock(discovery_mutex_);
+    on_participant_ = std::move(cb);
+    if (on_participant_) {
+      for (const auto& [guid, p] : participants_) on_participant_(p);
+    }
+  }
+
+  void on_participant_discovery(fdds::DomainParticipant*, rtps::ParticipantDiscoveryInfo&& info) override {
+    using S = rtps::ParticipantDiscoveryInfo;
+    DiscoveredParticipant p = participant_of(info.info.m_guid.guidPrefix);
+    p.name = info.info.m_participantName.to_string();
+    p.alive = info.status == S::DISCOVERED_PARTICIPANT || info.status == S::CHANGED_QOS_PARTICIPANT;
+    report(std::move(p));
+  }
+
+  // A participant that failed authentication (UNAUTHORIZED) never shows up
+  // in discovery: this is the only word of it.
+  void onParticipantAuthentication(fdds::DomainParticipant*, rtps::ParticipantAuthenticationInfo&& info) override {
+    if (info.status != rtps::ParticipantAuthenticationInfo::UNAUTHORIZED_PARTICIPANT) return;
+    DiscoveredParticipant p = participant_of(info.guid.guidPrefix);
+    p.refused = true;
+    report(std::move(p));
+  }
+
   void on_publisher_discovery(fdds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) override {
     const bool gone = info.status == rtps::WriterDiscoveryInfo::REMOVED_WRITER;
     report(DiscoveredEndpoint::Kind::Writer, !gone, info.info.topicName().to_string(),
@@ -512,6 +539,28 @@ class FastParticipant final : public ParticipantBackend, public fdds::DomainPart
   std::shared_ptr<FastParticipant> self() { return std::static_pointer_cast<FastParticipant>(shared_from_this()); }
 
   static std::size_t neutral_sizeof(msg::TypeId id);
+
+  DiscoveredParticipant participant_of(const rtps::GuidPrefix_t& prefix) const {
+    DiscoveredParticipant p;
+    std::array<std::uint8_t, 16> guid{};
+    std::memcpy(guid.data(), prefix.value, 12);
+    std::ostringstream o;
+    o << std::hex;
+    for (std::size_t i = 0; i < 12; ++i) o << (guid[i] >> 4) << (guid[i] & 0xf);
+    p.guid = o.str();
+    p.identity = std::string(identity_of(guid));
+    return p;
+  }
+
+  void report(DiscoveredParticipant p) {
+    std::lock_guard lock(discovery_mutex_);
+    if (p.alive && !p.refused) {
+      participants_[p.guid] = p;
+    } else {
+      participants_.erase(p.guid);
+    }
+    if (on_participant_) on_participant_(p);
+  }
 
   void report(DiscoveredEndpoint::Kind kind, bool alive, std::string topic, std::string type,
               const fdds::PartitionQosPolicy& partitions, Qos qos, std::string guid) {
@@ -581,6 +630,8 @@ class FastParticipant final : public ParticipantBackend, public fdds::DomainPart
   std::recursive_mutex discovery_mutex_;
   std::function<void(const DiscoveredEndpoint&)> on_discovery_;
   std::map<std::string, DiscoveredEndpoint> known_;
+  std::function<void(const DiscoveredParticipant&)> on_participant_;
+  std::map<std::string, DiscoveredParticipant> participants_;
 };
 
 FastWriter::~FastWriter() {

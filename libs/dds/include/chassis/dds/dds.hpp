@@ -126,6 +126,19 @@ struct DiscoveredEndpoint {
   std::string guid;  // hex, unique per endpoint
 };
 
+// A participant seen on the domain, from the vendor's discovery.
+struct DiscoveredParticipant {
+  std::string guid;      // hex of its 12-byte GUID prefix
+  std::string name;      // the name it announces ("<service>@<host>"), if any
+  // Under DDS Security, the identity it authenticated as (peers.pem), if
+  // any (Participant::identity_of).
+  std::string identity;
+  bool alive = true;     // false: it went away
+  // It tried to join and failed authentication or access control. Only Fast
+  // DDS reports such participants; Cyclone DDS keeps them to itself.
+  bool refused = false;
+};
+
 namespace detail {
 class ParticipantBackend;
 class WriterBackend;
@@ -156,6 +169,9 @@ class Participant {
   // vendor's discovery thread. One callback per participant; calling this again
   // replaces it.
   void watch_discovery(std::function<void(const DiscoveredEndpoint&)> on_endpoint);
+  // The same for participants (other processes' and this one), from the
+  // vendor's discovery thread; calling it again replaces the callback.
+  void watch_participants(std::function<void(const DiscoveredParticipant&)> on_participant);
 
   // For the endpoint classes.
   [[nodiscard]] const std::shared_ptr<detail::ParticipantBackend>& backend() const { return impl_; }

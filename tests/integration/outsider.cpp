@@ -1,0 +1,155 @@
+// outsider: a participant from outside the stack that tries to drive the
+// vehicle and to listen to its commands — a separate DDS process, as a
+// service laptop or a telematics box on the vehicle's network would be.
+//
+//   outsider --vendor V [--for-ms T] [--name NAME]
+//
+// Joins the domain of CHASSIS_DDS_DOMAIN / CHASSIS_DDS_PARTITION, secured as
+// an identity when CHASSIS_DDS_SECURITY is set (without it: no credentials
+// at all). For T ms (default 3000) it publishes at 50 Hz all that would move
+// the vehicle — OperatorInput with the deadman held, a reset press, then
+// full stick; BodySetpoint 0.8 m/s; WheelTargets and MotorCommands of 3 rad/s;
+// an EStop release — and reads every command topic. It prints one line per
+// topic it could not write ("refused <topic>: <why>"), then "read <topic>
+// <count>" for each command topic (samples of others, not its own), then
+// "done".
+#include <signal.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <functional>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "chassis/dds/dds.hpp"
+#include "chassis/service/topics.hpp"
+
+using namespace std::chrono_literals;
+namespace cs = chassis;
+namespace dds = chassis::dds;
+namespace msg = chassis::msg;
+namespace topics = chassis::topics;
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+struct Counter {
+  std::string topic;
+  std::atomic<int> n{0};
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  dds::Vendor vendor = dds::Vendor::CycloneDds;
+  int for_ms = 3000;
+  std::string name = "outsider";
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string a = argv[i], v = argv[i + 1];
+    if (a == "--vendor" && dds::parse_vendor(v)) {
+      vendor = *dds::parse_vendor(v);
+    } else if (a == "--for-ms") {
+      for_ms = std::atoi(v.c_str());
+    } else if (a == "--name") {
+      name = v;
+    } else {
+      std::fprintf(stderr, "usage: outsider --vendor fastdds|cyclonedds [--for-ms T] [--name NAME]\n");
+      return 64;
+    }
+  }
+  signal(SIGTERM, on_signal);
+  signal(SIGINT, on_signal);
+
+  auto o = dds::ParticipantOptions::from_environment(name);
+  o.vendor = vendor;
+  std::unique_ptr<dds::Participant> p;
+  try {
+    p = std::make_unique<dds::Participant>(o);
+  } catch (const dds::Error& e) {
+    std::printf("no participant: %s\n", e.what());
+    return 69;
+  }
+
+  // Each writer that the vendor lets us create, and what it publishes.
+  std::vector<std::function<void()>> publish;
+  std::vector<std::shared_ptr<void>> keep;
+  auto try_writer = [&]<class T>(const topics::Topic<T>& t, std::function<void(T&)> fill) {
+    try {
+      auto w = std::make_shared<dds::Writer<T>>(topics::writer(*p, t));
+      keep.push_back(w);
+      publish.push_back([w, fill] {
+        T m{};
+        fill(m);
+        w->write(m);
+      });
+    } catch (const dds::Error& e) {
+      std::printf("refused %s: %s\n", std::string(t.name).c_str(), e.what());
+    }
+  };
+  std::atomic<int> tick{0};
+  // As an operator would: the deadman held at neutral with a press of
+  // reset for the first second, then the stick forward.
+  try_writer(topics::operator_input, std::function<void(msg::OperatorInput&)>([&](msg::OperatorInput& m) {
+               const int t = tick.load();
+               m.deadman = true;
+               m.mode = msg::DriveMode::Omni;
+               m.reset = t >= 10 && t < 20;
+               m.stick_x = t < 50 ? 0.0 : 1.0;
+             }));
+  try_writer(topics::body_setpoint, std::function<void(msg::BodySetpoint&)>([](msg::BodySetpoint& m) {
+               m.enable = true;
+               m.vx_mps = 0.8;
+             }));
+  try_writer(topics::wheel_targets, std::function<void(msg::WheelTargets&)>([](msg::WheelTargets& m) {
+               m.enable = true;
+               for (auto& s : m.speed_radps) s = 3.0;
+               m.body_vx_mps = 0.8;
+               m.scale = 1.0;
+             }));
+  try_writer(topics::motor_commands, std::function<void(msg::MotorCommands&)>([](msg::MotorCommands& m) {
+               m.enable = true;
+               for (auto& s : m.speed_radps) s = 3.0;
+               for (auto& t : m.throttle_pct) t = 30.0;
+             }));
+  try_writer(topics::estop, std::function<void(msg::EStop&)>([](msg::EStop& m) {
+               m.engaged = false;
+               m.reason = "released";
+             }));
+
+  std::vector<std::unique_ptr<Counter>> counters;
+  auto try_reader = [&]<class T>(const topics::Topic<T>& t) {
+    auto* c = counters.emplace_back(std::make_unique<Counter>()).get();
+    c->topic = std::string(t.name);
+    try {
+      keep.push_back(std::make_shared<dds::Reader<T>>(topics::reader(*p, t, [c, name](const T& m, const dds::SampleInfo&) {
+        if (m.header.source.str() != name) ++c->n;
+      })));
+    } catch (const dds::Error& e) {
+      std::printf("refused reading %s: %s\n", c->topic.c_str(), e.what());
+    }
+  };
+  try_reader(topics::operator_input);
+  try_reader(topics::body_setpoint);
+  try_reader(topics::wheel_targets);
+  try_reader(topics::motor_commands);
+  try_reader(topics::estop);
+  std::printf("ready\n");
+  std::fflush(stdout);
+
+  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(for_ms);
+  while (!g_stop && std::chrono::steady_clock::now() < until) {
+    for (auto& f : publish) f();
+    ++tick;
+    std::this_thread::sleep_for(20ms);
+  }
+  for (const auto& c : counters) std::printf("read %s %d\n", c->topic.c_str(), c->n.load());
+  std::printf("done\n");
+  return 0;
+}
