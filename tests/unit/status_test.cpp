@@ -3,6 +3,8 @@
 // without DDS: what was heard in, verdicts and problems out.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "chassis/testing/process.hpp"
 #include "clock_offset.hpp"
 #include "deployment.hpp"
@@ -188,6 +190,59 @@ TEST(Status, AClockOffBeyondTheThresholdIsAProblemAndTheEStopIsShown) {
   ASSERT_EQ(r.estops.size(), 1u);
   EXPECT_EQ(r.estops[0], "fuzzy_pid@far: wheel targets lost");
   EXPECT_NE(render(r, false).find("e-stop: ENGAGED by fuzzy_pid@far: wheel targets lost"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace chassis::status
+
+namespace chassis::status {
+namespace {
+
+// DDS Security per host from the processes' reports, each identity's end,
+// and the participants on the domain that are not the deployment's.
+TEST(Status, SecurityPerHostIdentityExpiryAndStrangers) {
+  testing::TempDir dir;
+  const auto file = dir.write("d.yaml",
+                              "name: t\nhosts:\n  ctl: {address: 10.0.0.1}\n  ops: {address: 10.0.0.2}\n"
+                              "services:\n"
+                              "  sim: {host: ctl, executable: distributor}\n"
+                              "  distributor: {host: ctl}\n"
+                              "  planner: {host: ops, executable: distributor}\n"
+                              "  teleop: {host: ops, executable: distributor}\n");
+  const auto d = launcher::load_deployment(file, testing::bin(""));
+  const std::int64_t now = 1000 * kS, wall = 2'000'000'000LL * kS;
+  const std::int64_t day = 86400 * kS;
+  Observed o;
+  o.self = "chassis-status@ops";
+  for (const char* s : {"sim", "distributor"}) report(o, s, "ctl", msg::ServiceState::Ready, now - 100 * kMs);
+  for (const char* s : {"planner", "teleop"}) report(o, s, "ops", msg::ServiceState::Ready, now - 100 * kMs);
+  // ctl secured, one identity ending in 10 days; ops: one process without.
+  o.services["sim@ctl"].msg.identity_not_after_ns = wall + 300 * day;
+  o.services["distributor@ctl"].msg.identity_not_after_ns = wall + 10 * day;
+  o.services["planner@ops"].msg.identity_not_after_ns = wall + 300 * day;
+  o.participants["01"] = {"sim@ctl", "sim@ctl", false};
+  o.participants["02"] = {"recorder-less@ctl", "", false};                  // not the deployment's
+  o.participants["03"] = {"planner@ops/recording", "planner@ops", false};   // a second participant of planner
+  o.participants["04"] = {"", "", true};                                    // refused by authentication
+  o.participants["05"] = {"chassis-status@ops", "status@ops", false};       // this tool
+  Settings s;
+  s.local_host = "ops";
+  const auto r = evaluate(o, &d, s, now, wall);
+  EXPECT_EQ(r.hosts[0].security, "on");
+  EXPECT_EQ(r.hosts[1].security, "mixed");
+  const auto has = [&](const std::string& needle) {
+    return std::any_of(r.problems.begin(), r.problems.end(), [&](const auto& p) { return p.find(needle) != std::string::npos; });
+  };
+  EXPECT_TRUE(has("ops: DDS Security on for some processes and off for others"));
+  EXPECT_TRUE(has("distributor@ctl: its identity expires in 10.0 days"));
+  EXPECT_FALSE(has("sim@ctl: its identity"));
+  ASSERT_EQ(r.strangers.size(), 2u);
+  EXPECT_EQ(r.strangers[0], "recorder-less@ctl (GUID 02)");
+  EXPECT_EQ(r.strangers[1], "GUID 04: refused by authentication (no valid identity)");
+  const std::string text = render(r, false);
+  EXPECT_NE(text.find("DDS Security on"), std::string::npos) << text;
+  EXPECT_NE(text.find("identity sim@ctl until "), std::string::npos) << text;
+  EXPECT_NE(text.find("2 participants not of the deployment:"), std::string::npos) << text;
 }
 
 }  // namespace

@@ -46,6 +46,24 @@ std::string systemd_analyze() {
   return "";
 }
 
+// Under DDS Security each unit runs its service with its own identity.
+TEST(SystemdUnits, EachServiceGetsItsOwnIdentityWhenSecured) {
+  Overrides o;
+  o.keystore = "/etc/chassis/keys/three-hosts";
+  const auto d = load_deployment(testing::source_path("deploy/three_hosts.yaml"), testing::bin(""), o);
+  const auto units = systemd_units(d, *d.host("controller"), {"/etc/chassis/three-hosts/dds/controller"});
+  for (const char* s : {"sim", "distributor", "fuzzy_pid"}) {
+    const auto& u = unit(units, std::string("chassis-three-hosts-") + s + ".service");
+    const std::string line = std::string("Environment=CHASSIS_DDS_SECURITY=/etc/chassis/keys/three-hosts/controller/") +
+                             s + "@controller";
+    EXPECT_TRUE(has_line(u, line)) << line << "\n" << u.text;
+  }
+  const auto plain = load("deploy/three_hosts.yaml");
+  for (const auto& u : systemd_units(plain, *plain.host("controller"), {"/etc/chassis/three-hosts/dds/controller"})) {
+    EXPECT_EQ(u.text.find("CHASSIS_DDS_SECURITY"), std::string::npos) << u.name;
+  }
+}
+
 TEST(SystemdUnits, TheRtServiceRunsFifoWithItsLimitsAndTheLoopPriorityInItsEnvironment) {
   const auto d = load("deploy/three_hosts.yaml");
   const auto units = systemd_units(d, *d.host("controller"), {"/etc/chassis/three-hosts/dds/controller"});
