@@ -21,7 +21,9 @@
 #include <thread>
 #include <vector>
 
+#include "chassis/cli/cli.hpp"
 #include "chassis/core/clock.hpp"
+#include "chassis/core/exit_code.hpp"
 #include "chassis/dds/dds.hpp"
 #include "chassis/service/topics.hpp"
 #include "chassis/testing/keystore.hpp"
@@ -70,17 +72,10 @@ double run_once(const std::string& vendor, const cs::testing::Keystore* ks, cons
 int main(int argc, char** argv) {
   int rounds = 5;
   std::string vendor = "cyclonedds";
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string a = argv[i];
-    if (a == "--rounds") {
-      rounds = std::max(1, std::atoi(argv[i + 1]));
-    } else if (a == "--vendor" && cs::dds::parse_vendor(argv[i + 1])) {
-      vendor = argv[i + 1];
-    } else {
-      std::fprintf(stderr, "usage: launch_to_drive [--rounds N] [--vendor cyclonedds|fastdds]\n");
-      return 64;
-    }
-  }
+  cs::cli::App app("launch_to_drive", "the time from launch until the simulated stack drives, unsecured and secured");
+  app.add_option("--rounds", rounds, "interleaved rounds")->check(cs::cli::in_range(1, 100));
+  app.add_option("--vendor", vendor, "cyclonedds or fastdds")->check(cs::cli::one_of({"cyclonedds", "fastdds"}));
+  if (auto code = app.parse_command_line(argc, argv)) return *code;
   cs::testing::TempDir dir;
   const std::string scenario = dir.write("go.yaml", "name: go\nsteps:\n  - {at_s: 0, mode: omni, vx_mps: 0.5, vy_mps: 0, "
                                                     "wz_radps: 0}\nend_s: 60\n");
@@ -112,5 +107,6 @@ int main(int argc, char** argv) {
   }
   const double mp = median(plain), ms = median(secured);
   std::printf("median %12.2f %12.2f %8.2f\n", mp, ms, ms / mp);
-  return plain.size() == static_cast<std::size_t>(rounds) && secured.size() == static_cast<std::size_t>(rounds) ? 0 : 1;
+  const bool all = plain.size() == static_cast<std::size_t>(rounds) && secured.size() == static_cast<std::size_t>(rounds);
+  return all ? cs::exit_code::kOk : cs::exit_code::kFailure;
 }

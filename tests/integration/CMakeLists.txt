@@ -1,6 +1,6 @@
 # Multi-process tests: real executables over real DDS.
 add_executable(dds_probe dds_probe.cpp)
-target_link_libraries(dds_probe PRIVATE chassis::options chassis::dds chassis::test_support)
+target_link_libraries(dds_probe PRIVATE chassis::options chassis::cli chassis::dds chassis::test_support)
 set_target_properties(dds_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/tests")
 
 chassis_test(dds_interop_test SOURCES dds_interop_test.cpp LIBS chassis::test_support LABELS integration)
@@ -20,7 +20,7 @@ target_compile_definitions(sim_test PRIVATE CHASSIS_DEPLOY_DIR="${CHASSIS_DEPLOY
 # The logger: recording, crash safety, replay, inspection (logger_test), and
 # the recording read by Foxglove's own libraries (logger_js_test, needs Node.js).
 add_executable(logger_traffic logger_traffic.cpp)
-target_link_libraries(logger_traffic PRIVATE chassis::options chassis::dds chassis::service chassis::core chassis::test_support)
+target_link_libraries(logger_traffic PRIVATE chassis::options chassis::cli chassis::dds chassis::service chassis::core chassis::test_support)
 set_target_properties(logger_traffic PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/tests")
 chassis_test(logger_test SOURCES logger_test.cpp
              LIBS chassis::mcap chassis::dds chassis::service chassis::core chassis::test_support LABELS integration)
@@ -71,6 +71,9 @@ chassis_test(health_test SOURCES health_test.cpp LIBS chassis::dds chassis::serv
              LABELS integration)
 add_dependencies(health_test chassis-launch chassis-status distributor)
 
+# The topic catalog (libs/service) against writers in this process.
+chassis_test(topic_catalog_test SOURCES topic_catalog_test.cpp LIBS chassis::service chassis::dds chassis::test_support LABELS integration)
+
 # DDS Security: the files (security_files_test), and secured traffic between
 # processes of every vendor pairing (security_test). Keystores are made at
 # run time by chassis-security.
@@ -80,7 +83,7 @@ add_dependencies(security_files_test chassis-security sim distributor fuzzy_pid 
 chassis_test(security_test SOURCES security_test.cpp LIBS chassis::dds chassis::test_support LABELS integration)
 add_dependencies(security_test chassis-security dds_probe sim distributor fuzzy_pid planner teleop logger)
 add_executable(outsider outsider.cpp)
-target_link_libraries(outsider PRIVATE chassis::options chassis::dds chassis::service)
+target_link_libraries(outsider PRIVATE chassis::options chassis::cli chassis::core chassis::dds chassis::service)
 set_target_properties(outsider PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/tests")
 chassis_test(secured_stack_test SOURCES secured_stack_test.cpp LIBS chassis::dds chassis::service chassis::test_support
              LABELS integration TIMEOUT 600 RUN_SERIAL)

@@ -26,6 +26,8 @@
 #include <thread>
 #include <vector>
 
+#include "chassis/cli/cli.hpp"
+#include "chassis/core/exit_code.hpp"
 #include "chassis/dds/dds.hpp"
 #include "chassis/service/topics.hpp"
 
@@ -48,22 +50,15 @@ struct Counter {
 }  // namespace
 
 int main(int argc, char** argv) {
-  dds::Vendor vendor = dds::Vendor::CycloneDds;
+  std::string vendor_name = "cyclonedds";
   int for_ms = 3000;
   std::string name = "outsider";
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string a = argv[i], v = argv[i + 1];
-    if (a == "--vendor" && dds::parse_vendor(v)) {
-      vendor = *dds::parse_vendor(v);
-    } else if (a == "--for-ms") {
-      for_ms = std::atoi(v.c_str());
-    } else if (a == "--name") {
-      name = v;
-    } else {
-      std::fprintf(stderr, "usage: outsider --vendor fastdds|cyclonedds [--for-ms T] [--name NAME]\n");
-      return 64;
-    }
-  }
+  cs::cli::App app("outsider", "a participant from outside the stack that tries to drive the vehicle");
+  app.add_option("--vendor", vendor_name, "fastdds or cyclonedds")->check(cs::cli::one_of({"fastdds", "cyclonedds"}));
+  app.add_option("--for-ms", for_ms, "how long it tries, ms")->check(cs::cli::in_range(100, 600000));
+  app.add_option("--name", name, "its participant's name (header.source)");
+  if (auto code = app.parse_command_line(argc, argv)) return *code;
+  const dds::Vendor vendor = *dds::parse_vendor(vendor_name);
   signal(SIGTERM, on_signal);
   signal(SIGINT, on_signal);
 
@@ -74,7 +69,7 @@ int main(int argc, char** argv) {
     p = std::make_unique<dds::Participant>(o);
   } catch (const dds::Error& e) {
     std::printf("no participant: %s\n", e.what());
-    return 69;
+    return cs::exit_code::kUnavailable;
   }
 
   // Each writer that the vendor lets us create, and what it publishes.

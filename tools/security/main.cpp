@@ -1,13 +1,13 @@
 // chassis-security: the DDS Security keystore of a deployment — a CA, one
 // identity per service instance, signed governance and permissions derived
 // from the endpoint table (docs/security.md).
-#include <CLI/CLI.hpp>
-
 #include <cstdio>
 #include <iostream>
 #include <string>
 
+#include "chassis/cli/cli.hpp"
 #include "chassis/config/config.hpp"
+#include "chassis/core/exit_code.hpp"
 #include "chassis/dds/dds.hpp"
 #include "chassis/service/endpoints.hpp"
 #include "deployment.hpp"
@@ -28,12 +28,14 @@ sec::Level level(const std::string& s) { return s == "signed" ? sec::Level::Sign
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{
-      "chassis-security: DDS Security keystores of deployments. One CA, one identity per <service>@<host> (and each\n"
-      "host's launcher@ and status@), a signed governance document and per identity signed permissions that allow\n"
-      "exactly the topics the endpoint table (libs/service) says its program writes and reads. Copy each host its\n"
-      "share, KEYSTORE/<host>/; the CA's key stays in KEYSTORE/ca/. docs/security.md.",
-      "chassis-security"};
+  cs::cli::App app("chassis-security",
+                   "chassis-security — DDS Security keystores of deployments: one CA, one identity per\n"
+                   "<service>@<host> (and each host's launcher@ and status@), a signed governance document and per\n"
+                   "identity signed permissions that allow exactly the topics the endpoint table (libs/service) says\n"
+                   "its program writes and reads. Copy each host its share, KEYSTORE/<host>/; the CA's key stays in\n"
+                   "KEYSTORE/ca/ (docs/security.md).",
+                   "Exit status: 0 done, 1 failed, 64 usage, 65 an identity's files do not pass (check),\n"
+                   "78 bad deployment file.");
   app.require_subcommand(1);
 
   std::string deployment, keystore, bin_dir = CHASSIS_BIN_DIR, name, commands = "encrypted", state = "encrypted";
@@ -48,19 +50,19 @@ int main(int argc, char** argv) {
   provision->add_option("-o,--keystore", keystore,
                         "keystore directory (default: the deployment's security.keystore)");
   provision->add_option("--days", days, "validity of identities and permissions, days")->capture_default_str()
-      ->check(CLI::Range(1, 36500));
+      ->check(cs::cli::in_range(1, 36500));
   provision->add_option("--ca-days", ca_days, "validity of a new CA, days")->capture_default_str()
-      ->check(CLI::Range(1, 36500));
+      ->check(cs::cli::in_range(1, 36500));
   provision->add_option("--commands", commands, "payload protection of command topics")->capture_default_str()
-      ->check(CLI::IsMember(levels));
+      ->check(cs::cli::one_of(levels));
   provision->add_option("--state", state, "payload protection of every other topic")->capture_default_str()
-      ->check(CLI::IsMember(levels));
+      ->check(cs::cli::one_of(levels));
   provision->add_option("--bin-dir", bin_dir, "where the service executables are")->capture_default_str();
 
   auto* reissue = app.add_subcommand("reissue", "a new key, certificate and permissions for one identity");
   reissue->add_option("keystore", keystore)->required()->check(CLI::ExistingDirectory);
   reissue->add_option("identity", name, "<service>@<host>")->required();
-  reissue->add_option("--days", days, "validity, days")->capture_default_str()->check(CLI::Range(1, 36500));
+  reissue->add_option("--days", days, "validity, days")->capture_default_str()->check(cs::cli::in_range(1, 36500));
   reissue->add_flag("--revoke-old", revoke_old, "put the old certificate on the revocation list (a lost key)");
 
   auto* revoke = app.add_subcommand("revoke", "revoke one identity and delete its key");
@@ -74,7 +76,7 @@ int main(int argc, char** argv) {
   add->add_option("--subscribe", subscribe, "topic (pattern) it may subscribe to; repeatable")->delimiter(',');
   std::string role;
   add->add_option("--role", role, "and what this row of the endpoint table writes and reads (e.g. experiment)");
-  add->add_option("--days", days, "validity, days")->capture_default_str()->check(CLI::Range(1, 36500));
+  add->add_option("--days", days, "validity, days")->capture_default_str()->check(cs::cli::in_range(1, 36500));
 
   auto* list = app.add_subcommand("list", "the identities of a keystore, their validity and revocations");
   list->add_option("keystore", keystore)->required()->check(CLI::ExistingDirectory);
@@ -83,11 +85,7 @@ int main(int argc, char** argv) {
   auto* check = app.add_subcommand("check", "check one identity directory as a DDS participant would");
   check->add_option("identity_dir", dir)->required()->check(CLI::ExistingDirectory);
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 64;
-  }
+  if (auto code = app.parse_command_line(argc, argv)) return *code;
 
   try {
     if (provision->parsed()) {
@@ -96,8 +94,7 @@ int main(int argc, char** argv) {
       sec::ProvisionOptions o;
       o.keystore = keystore.empty() ? d.keystore : std::filesystem::path(keystore);
       if (o.keystore.empty()) {
-        std::fprintf(stderr, "chassis-security: %s has no security.keystore: give -o KEYSTORE\n", deployment.c_str());
-        return 64;
+        return app.usage_error(deployment + " has no security.keystore: give -o KEYSTORE");
       }
       o.identity_days = days;
       o.ca_days = ca_days;
@@ -110,10 +107,7 @@ int main(int argc, char** argv) {
     } else if (add->parsed()) {
       if (!role.empty()) {
         const auto* row = cs::endpoints::find(role);
-        if (row == nullptr) {
-          std::fprintf(stderr, "chassis-security: --role %s: no such row in the endpoint table\n", role.c_str());
-          return 64;
-        }
+        if (row == nullptr) return app.usage_error("--role " + role + ": no such row in the endpoint table");
         for (auto t : row->writes) publish.emplace_back(t);
         for (auto t : row->reads) subscribe.emplace_back(t);
       }
@@ -128,13 +122,13 @@ int main(int argc, char** argv) {
     }
   } catch (const cs::config::Error& e) {
     std::fprintf(stderr, "chassis-security: %s\n", e.what());
-    return 78;
+    return cs::exit_code::kConfig;
   } catch (const cs::dds::Error& e) {
     std::fprintf(stderr, "chassis-security: %s\n", e.what());
-    return 65;
+    return cs::exit_code::kData;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "chassis-security: %s\n", e.what());
-    return 1;
+    return cs::exit_code::kFailure;
   }
-  return 0;
+  return cs::exit_code::kOk;
 }
