@@ -191,11 +191,7 @@ TEST(SecuredLogger, RecordsAndReplaysUnderSecurity) {
   testing::TempDir dir;
   const std::string file = dir.path() + "/operator.mcap";
   const auto iso = testing::isolate_dds();
-  auto env = [&](const std::string& id) {
-    auto e = iso.env();
-    e.merge(ks.env(id));
-    return e;
-  };
+  auto env = [&](const std::string& id) { return ks.env(id, iso.env()); };
   {
     Process rec({testing::bin("logger"), "record", "--name", "recorder", "-o", file, "--topics", "chassis/operator_input",
                  "--quiet"},

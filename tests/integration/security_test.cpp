@@ -47,11 +47,7 @@ class SecureProbes : public ::testing::Test {
   static int exchange(const std::string& writer, const std::string& writer_id, const std::string& reader,
                       const std::string& reader_id, std::chrono::milliseconds timeout, std::string* out) {
     const auto iso = testing::isolate_dds();
-    auto env = [&](const std::string& id) {
-      auto e = iso.env();
-      e.merge(ks_->env(id));
-      return e;
-    };
+    auto env = [&](const std::string& id) { return ks_->env(id, iso.env()); };
     Process sender({testing::test_bin("dds_probe"), "send", "--vendor", writer, "--count", "3", "--hold-ms", "60000"},
                    env(writer_id));
     Process receiver({testing::test_bin("dds_probe"), "receive", "--vendor", reader, "--count", "3", "--timeout-ms",
@@ -128,10 +124,8 @@ class WriterIdentity : public SecureProbes, public ::testing::WithParamInterface
 
 TEST_P(WriterIdentity, IsTheWritersCertificate) {
   const auto iso = testing::isolate_dds();
-  auto env = iso.env();
-  env.merge(ks_->env("probe-a@local"));
   Process sender({testing::test_bin("dds_probe"), "send", "--vendor", GetParam(), "--count", "3", "--hold-ms", "60000"},
-                 env);
+                 ks_->env("probe-a@local", iso.env()));
   dds::ParticipantOptions o;
   o.vendor = *dds::parse_vendor(GetParam());
   o.domain_id = iso.domain;

@@ -36,8 +36,9 @@ int Keystore::run(const std::vector<std::string>& args, std::string* out) const 
   return rc;
 }
 
-std::map<std::string, std::string> Keystore::env(const std::string& name) const {
-  return {{"CHASSIS_DDS_SECURITY", identity(name)}};
+std::map<std::string, std::string> Keystore::env(const std::string& name, std::map<std::string, std::string> base) const {
+  base["CHASSIS_DDS_SECURITY"] = identity(name);
+  return base;
 }
 
 }  // namespace chassis::testing

@@ -17,6 +17,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "chassis/core/format.hpp"
+
 namespace chassis::security {
 namespace {
 
@@ -242,22 +244,8 @@ std::string read_text(const std::filesystem::path& file) {
   return s.str();
 }
 
-std::string xml_date(Clock::time_point t) {
-  const std::time_t tt = Clock::to_time_t(t);
-  std::tm tm{};
-  gmtime_r(&tt, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
-  return buf;
-}
+std::string xml_date(Clock::time_point t) { return format_utc(Clock::to_time_t(t), "%Y-%m-%dT%H:%M:%S"); }
 
-std::string human_date(Clock::time_point t) {
-  const std::time_t tt = Clock::to_time_t(t);
-  std::tm tm{};
-  gmtime_r(&tt, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M UTC", &tm);
-  return buf;
-}
+std::string human_date(Clock::time_point t) { return format_utc(Clock::to_time_t(t), "%Y-%m-%d %H:%M UTC"); }
 
 }  // namespace chassis::security

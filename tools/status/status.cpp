@@ -6,8 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <set>
+
+#include "chassis/core/format.hpp"
 
 namespace chassis::status {
 namespace {
@@ -305,14 +306,7 @@ Report evaluate(const Observed& heard, const launcher::Deployment* deployment, c
 namespace {
 
 // "2027-12-18 10:00 UTC" for a CLOCK_REALTIME stamp.
-std::string date(std::int64_t wall_ns) {
-  const std::time_t t = static_cast<std::time_t>(wall_ns / 1'000'000'000);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M UTC", &tm);
-  return buf;
-}
+std::string date(std::int64_t wall_ns) { return format_utc(wall_ns / 1'000'000'000, "%Y-%m-%d %H:%M UTC"); }
 
 bool any_launcher_identity(const Report& r) {
   return std::any_of(r.hosts.begin(), r.hosts.end(), [](const HostReport& h) { return h.launcher_identity_not_after_ns > 0; });

@@ -23,6 +23,7 @@
 #include <sstream>
 #include <vector>
 
+#include "chassis/core/format.hpp"
 #include "chassis/dds/dds.hpp"
 
 namespace chassis::dds {
@@ -84,12 +85,7 @@ Clock::time_point to_time_point(const ASN1_TIME* t) {
 }
 
 std::string format_utc(Clock::time_point t) {
-  const std::time_t tt = Clock::to_time_t(t);
-  std::tm tm{};
-  gmtime_r(&tt, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M:%S UTC", &tm);
-  return buf;
+  return chassis::format_utc(static_cast<std::int64_t>(Clock::to_time_t(t)), "%Y-%m-%d %H:%M:%S UTC");
 }
 
 void check_dates(const std::string& path, const char* what, Clock::time_point not_before, Clock::time_point not_after,

@@ -23,35 +23,49 @@ std::vector<std::string_view> service_writes(std::initializer_list<std::string_v
 const std::vector<Row>& rows() {
   static const std::vector<Row> r = {
       // The operator: a joystick, the keyboard or a scenario.
-      {"teleop", service_writes({t::operator_input.name}), {}},
+      {.role = "teleop", .writes = service_writes({t::operator_input.name})},
       // Operator input -> body setpoint; raises and releases its own e-stop
       // (EStopSwitch) and follows everyone's (EStopMonitor).
-      {"planner", service_writes({t::body_setpoint.name, t::estop.name}),
-       {t::operator_input.name, t::odometry.name, t::estop.name}},
-      {"distributor", service_writes({t::wheel_targets.name, t::odometry.name}),
-       {t::body_setpoint.name, t::wheel_state.name}},
-      {"fuzzy_pid", service_writes({t::motor_commands.name, t::controller_state.name, t::loop_stats.name, t::estop.name}),
-       {t::operator_input.name, t::wheel_targets.name, t::wheel_state.name, t::estop.name}},
+      {.role = "planner",
+       .writes = service_writes({t::body_setpoint.name, t::estop.name}),
+       .reads = {t::operator_input.name, t::odometry.name, t::estop.name}},
+      {.role = "distributor",
+       .writes = service_writes({t::wheel_targets.name, t::odometry.name}),
+       .reads = {t::body_setpoint.name, t::wheel_state.name}},
+      {.role = "fuzzy_pid",
+       .writes = service_writes({t::motor_commands.name, t::controller_state.name, t::loop_stats.name, t::estop.name}),
+       .reads = {t::operator_input.name, t::wheel_targets.name, t::wheel_state.name, t::estop.name}},
       // The simulated vehicle, in either frontend (DDS motor commands, or
       // CAN frames from a gateway).
-      {"sim", service_writes({t::wheel_state.name, t::true_pose.name}), {t::motor_commands.name, t::estop.name}},
-      {"can_gateway", service_writes({t::wheel_state.name, t::estop.name}),
-       {t::motor_commands.name, t::operator_input.name, t::estop.name}},
+      {.role = "sim",
+       .writes = service_writes({t::wheel_state.name, t::true_pose.name}),
+       .reads = {t::motor_commands.name, t::estop.name}},
+      {.role = "can_gateway",
+       .writes = service_writes({t::wheel_state.name, t::estop.name}),
+       .reads = {t::motor_commands.name, t::operator_input.name, t::estop.name}},
       // The logger: the recorder reads every topic; the replayer publishes
       // what it replays.
-      {"recorder", service_writes({t::recorder_status.name}), {t::recorder_command.name}, true, false},
-      {"replayer", service_writes({t::replay_status.name}), {t::replay_command.name}, false, true},
+      {.role = "recorder",
+       .writes = service_writes({t::recorder_status.name}),
+       .reads = {t::recorder_command.name},
+       .reads_everything = true},
+      {.role = "replayer",
+       .writes = service_writes({t::replay_status.name}),
+       .reads = {t::replay_command.name},
+       .writes_recorded_topics = true},
       // chassis-launch: its host's LauncherStatus, and the others' for
       // their clock offsets.
-      {"launcher", {t::launcher_status.name, t::diagnostics.name}, {t::launcher_status.name}},
+      {.role = "launcher",
+       .writes = {t::launcher_status.name, t::diagnostics.name},
+       .reads = {t::launcher_status.name}},
       // chassis-experiment follows a simulated run's progress (it is no
       // deployment service: give it an identity with `chassis-security add
       // --role experiment`).
-      {"experiment", {}, {t::true_pose.name, t::body_setpoint.name, t::operator_input.name}},
+      {.role = "experiment", .reads = {t::true_pose.name, t::body_setpoint.name, t::operator_input.name}},
       // chassis-status: reads only.
-      {"status",
-       {},
-       {t::service_status.name, t::launcher_status.name, t::loop_stats.name, t::diagnostics.name, t::estop.name}},
+      {.role = "status",
+       .reads = {t::service_status.name, t::launcher_status.name, t::loop_stats.name, t::diagnostics.name,
+                 t::estop.name}},
   };
   return r;
 }

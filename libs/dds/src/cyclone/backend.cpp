@@ -132,6 +132,19 @@ void apply_security(dds_qos_t* q, const SecurityFiles& f) {
   dds_qset_prop(q, "dds.sec.access.permissions", file_uri(f.permissions).c_str());
 }
 
+// Every sample a built-in topic reader holds, taken in loans of 16.
+template <class F>
+void take_builtin(dds_entity_t rd, F&& each) {
+  void* samples[16] = {};
+  dds_sample_info_t infos[16];
+  while (true) {
+    const dds_return_t n = dds_take(rd, samples, infos, 16, 16);
+    if (n <= 0) break;
+    for (dds_return_t i = 0; i < n; ++i) each(samples[i], infos[i]);
+    dds_return_loan(rd, samples, n);
+  }
+}
+
 // One Cyclone domain per domain id and process, created with our XML and
 // deleted with the last participant on it.
 class DomainRegistry {
@@ -534,42 +547,35 @@ class CycloneParticipant final : public ParticipantBackend {
  private:
   static void on_builtin_participants(dds_entity_t rd, void* arg) {
     auto* self = static_cast<CycloneParticipant*>(arg);
-    void* samples[16] = {};
-    dds_sample_info_t infos[16];
     std::lock_guard lock(self->discovery_mutex_);
-    while (true) {
-      const dds_return_t n = dds_take(rd, samples, infos, 16, 16);
-      if (n <= 0) break;
-      for (dds_return_t i = 0; i < n; ++i) {
-        const auto* bp = static_cast<const dds_builtintopic_participant_t*>(samples[i]);
-        const dds_instance_handle_t h = infos[i].instance_handle;
-        DiscoveredParticipant p;
-        if (infos[i].valid_data) {
-          std::array<std::uint8_t, 16> guid{};
-          std::memcpy(guid.data(), bp->key.v, guid.size());
-          p.guid = guid_hex(bp->key).substr(0, 24);
-          p.identity = std::string(self->identity_of(guid));
-          char* name = nullptr;
-          if (bp->qos != nullptr && dds_qget_entity_name(bp->qos, &name) && name != nullptr) {
-            p.name = name;
-            dds_free(name);
-          }
-          p.alive = infos[i].instance_state == DDS_IST_ALIVE;
-        } else {
-          auto it = self->participants_.find(h);
-          if (it == self->participants_.end()) continue;
-          p = it->second;
-          p.alive = false;
+    take_builtin(rd, [&](const void* sample, const dds_sample_info_t& info) {
+      const auto* bp = static_cast<const dds_builtintopic_participant_t*>(sample);
+      const dds_instance_handle_t h = info.instance_handle;
+      DiscoveredParticipant p;
+      if (info.valid_data) {
+        std::array<std::uint8_t, 16> guid{};
+        std::memcpy(guid.data(), bp->key.v, guid.size());
+        p.guid = guid_hex(bp->key).substr(0, 24);
+        p.identity = std::string(self->identity_of(guid));
+        char* name = nullptr;
+        if (bp->qos != nullptr && dds_qget_entity_name(bp->qos, &name) && name != nullptr) {
+          p.name = name;
+          dds_free(name);
         }
-        if (p.alive) {
-          self->participants_[h] = p;
-        } else {
-          self->participants_.erase(h);
-        }
-        if (self->on_participant_) self->on_participant_(p);
+        p.alive = info.instance_state == DDS_IST_ALIVE;
+      } else {
+        auto it = self->participants_.find(h);
+        if (it == self->participants_.end()) return;
+        p = it->second;
+        p.alive = false;
       }
-      dds_return_loan(rd, samples, n);
-    }
+      if (p.alive) {
+        self->participants_[h] = p;
+      } else {
+        self->participants_.erase(h);
+      }
+      if (self->on_participant_) self->on_participant_(p);
+    });
   }
 
   std::shared_ptr<CycloneParticipant> self() {
@@ -604,41 +610,34 @@ class CycloneParticipant final : public ParticipantBackend {
     static_cast<CycloneParticipant*>(arg)->on_builtin(rd, DiscoveredEndpoint::Kind::Reader);
   }
   void on_builtin(dds_entity_t rd, DiscoveredEndpoint::Kind kind) {
-    void* samples[16] = {};
-    dds_sample_info_t infos[16];
     std::lock_guard lock(discovery_mutex_);
-    while (true) {
-      const dds_return_t n = dds_take(rd, samples, infos, 16, 16);
-      if (n <= 0) break;
-      for (dds_return_t i = 0; i < n; ++i) {
-        const auto* ep = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
-        const dds_instance_handle_t h = infos[i].instance_handle;
-        DiscoveredEndpoint e;
-        if (infos[i].valid_data) {
-          e.kind = kind;
-          e.alive = infos[i].instance_state == DDS_IST_ALIVE;
-          e.topic = ep->topic_name != nullptr ? ep->topic_name : "";
-          e.type_name = ep->type_name != nullptr ? ep->type_name : "";
-          if (ep->qos != nullptr) {
-            e.qos = qos_from(ep->qos);
-            e.partitions = partitions_from(ep->qos);
-          }
-          e.guid = guid_hex(ep->key);
-        } else {
-          auto it = known_.find(h);
-          if (it == known_.end()) continue;
-          e = it->second;
-          e.alive = false;
+    take_builtin(rd, [&](const void* sample, const dds_sample_info_t& info) {
+      const auto* ep = static_cast<const dds_builtintopic_endpoint_t*>(sample);
+      const dds_instance_handle_t h = info.instance_handle;
+      DiscoveredEndpoint e;
+      if (info.valid_data) {
+        e.kind = kind;
+        e.alive = info.instance_state == DDS_IST_ALIVE;
+        e.topic = ep->topic_name != nullptr ? ep->topic_name : "";
+        e.type_name = ep->type_name != nullptr ? ep->type_name : "";
+        if (ep->qos != nullptr) {
+          e.qos = qos_from(ep->qos);
+          e.partitions = partitions_from(ep->qos);
         }
-        if (e.alive) {
-          known_[h] = e;
-        } else {
-          known_.erase(h);
-        }
-        if (on_discovery_) on_discovery_(e);
+        e.guid = guid_hex(ep->key);
+      } else {
+        auto it = known_.find(h);
+        if (it == known_.end()) return;
+        e = it->second;
+        e.alive = false;
       }
-      dds_return_loan(rd, samples, n);
-    }
+      if (e.alive) {
+        known_[h] = e;
+      } else {
+        known_.erase(h);
+      }
+      if (on_discovery_) on_discovery_(e);
+    });
   }
 
   dds_entity_t participant_ = 0;

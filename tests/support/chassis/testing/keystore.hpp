@@ -23,8 +23,10 @@ class Keystore {
   void add(const std::string& name, const std::vector<std::string>& publish, const std::vector<std::string>& subscribe);
   // Runs chassis-security with `args`; its exit code, output into `out`.
   int run(const std::vector<std::string>& args, std::string* out = nullptr) const;
-  // Environment for a child process running as `name`: CHASSIS_DDS_SECURITY.
-  [[nodiscard]] std::map<std::string, std::string> env(const std::string& name) const;
+  // Environment for a child process running as `name`: `base` (e.g. a
+  // DdsIsolation's) and CHASSIS_DDS_SECURITY.
+  [[nodiscard]] std::map<std::string, std::string> env(const std::string& name,
+                                                       std::map<std::string, std::string> base = {}) const;
 
  private:
   TempDir dir_;

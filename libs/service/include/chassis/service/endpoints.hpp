@@ -20,9 +20,9 @@ namespace chassis::endpoints {
 // One program's endpoints. Topic names may hold DDS Security's wildcards
 // (`*`, `?`), as permissions documents do.
 struct Row {
-  std::string_view role;  // "planner", "recorder", ... (role_of)
-  std::vector<std::string_view> writes;
-  std::vector<std::string_view> reads;
+  std::string_view role{};  // "planner", "recorder", ... (role_of)
+  std::vector<std::string_view> writes{};
+  std::vector<std::string_view> reads{};
   // The recorder reads whatever is on the domain; the replayer writes what
   // its configuration says it stands in for (tools/security reads it), on
   // top of the topics above.
