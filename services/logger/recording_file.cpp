@@ -74,7 +74,10 @@ std::uint16_t RecordingFile::channel_for(std::uint32_t topic) {
     sequence_.resize(topic + 1, 0);
   }
   // A type this build does not know is recorded all the same, as a channel
-  // without a schema.
+  // without a schema. A ROS type (its schema is ros2msg, service::schema_for)
+  // as rosbag2 records it: the topic by its ROS name, the writers' QoS also
+  // as offered_qos_profiles.
+  const bool ros = info.schema.encoding == "ros2msg";
   std::uint16_t schema = 0;
   if (!info.schema.encoding.empty()) {
     auto it = schemas_.find(info.type_name);
@@ -87,7 +90,8 @@ std::uint16_t RecordingFile::channel_for(std::uint32_t topic) {
   meta[std::string(kMetaTypeName)] = info.type_name;
   meta[std::string(kMetaPartition)] = info.partition;
   qos_to_metadata(info.writer_qos, meta);
-  channels_[topic] = file_->add_channel(schema, info.topic, "cdr", meta);
+  if (ros) meta[std::string(kMetaRosQos)] = ros2_qos_profiles(info.writer_qos);
+  channels_[topic] = file_->add_channel(schema, recorded_topic_name(info.topic, ros), "cdr", meta);
   return channels_[topic];
 }
 
