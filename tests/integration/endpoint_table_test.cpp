@@ -1,5 +1,6 @@
 // The endpoint table (libs/service endpoints.hpp) against the code: the
-// whole stack of deploy/sim.yaml runs, with chassis-status listening, and
+// whole stack of deploy/sim.yaml (and of deploy/ros.yaml, the ROS 2 adapter
+// in place of teleop) runs, with chassis-status listening, and
 // every writer and reader seen through discovery must be in its program's
 // row — or DDS Security's permissions, which are made from the table, would
 // refuse it on a secured vehicle.
@@ -20,7 +21,12 @@ namespace {
 using testing::Process;
 using namespace std::chrono_literals;
 
-class EndpointTable : public ::testing::TestWithParam<const char*> {
+struct Stack {
+  const char* deployment;  // under deploy/
+  const char* operator_role;  // the service that makes operator input
+};
+
+class EndpointTable : public ::testing::TestWithParam<Stack> {
  protected:
   void TearDown() override { testing::clean_fastdds_shm(); }
 };
@@ -28,10 +34,11 @@ class EndpointTable : public ::testing::TestWithParam<const char*> {
 TEST_P(EndpointTable, HoldsEveryEndpointTheStackCreates) {
   const auto iso = testing::isolate_dds();
   auto env = iso.env();
-  env["CHASSIS_DDS"] = GetParam();
+  env["CHASSIS_DDS"] = "cyclonedds";
+  const std::string deployment = testing::source_path(std::string("deploy/") + GetParam().deployment);
 
   dds::ParticipantOptions o;
-  o.vendor = *dds::parse_vendor(GetParam());
+  o.vendor = dds::Vendor::CycloneDds;
   o.domain_id = iso.domain;
   o.partition = iso.partition;
   o.name = "endpoint_table_test";
@@ -58,12 +65,13 @@ TEST_P(EndpointTable, HoldsEveryEndpointTheStackCreates) {
       "teleop.yaml", "source: scenario\nrate_hz: 50\nscenario:\n  file: " +
                          testing::source_path("tests/data/experiments/3.1-short.yaml") +
                          "\n  wait_for_reader: true\n  wait_timeout_ms: 30000\n  at_end: hold\n");
-  Process launch({testing::bin("chassis-launch"), testing::source_path("deploy/sim.yaml"), "--quiet", "--no-color",
-                  "--log-dir", dir.path() + "/logs", "--config-for", "teleop=" + teleop,
-                  "--arg-for", "recorder=-o", "--arg-for", "recorder=" + dir.path() + "/run.mcap"},
-                 env);
+  std::vector<std::string> args{testing::bin("chassis-launch"), deployment, "--quiet", "--no-color", "--log-dir",
+                                dir.path() + "/logs", "--arg-for", "recorder=-o", "--arg-for",
+                                "recorder=" + dir.path() + "/run.mcap"};
+  if (std::string(GetParam().operator_role) == "teleop") args.insert(args.end(), {"--config-for", "teleop=" + teleop});
+  Process launch(args, env);
   ASSERT_TRUE(launch.wait_for_output("all 6 services up", 60s)) << launch.output();
-  Process status({testing::bin("chassis-status"), "--deployment", testing::source_path("deploy/sim.yaml"), "--for", "3",
+  Process status({testing::bin("chassis-status"), "--deployment", deployment, "--for", "3",
                   "--no-color"},
                  env);
   status.wait(30s);
@@ -88,12 +96,13 @@ TEST_P(EndpointTable, HoldsEveryEndpointTheStackCreates) {
   }
   EXPECT_EQ(unlisted, "") << "endpoints missing from libs/service/src/endpoints.cpp:" << unlisted;
   // Every program of the deployment was seen, so the check covered it.
-  EXPECT_EQ(roles_seen, (std::set<std::string>{"sim", "distributor", "fuzzy_pid", "planner", "recorder", "teleop",
-                                               "launcher", "status"}));
+  EXPECT_EQ(roles_seen, (std::set<std::string>{"sim", "distributor", "fuzzy_pid", "planner", "recorder",
+                                               GetParam().operator_role, "launcher", "status"}));
 }
 
-INSTANTIATE_TEST_SUITE_P(Vendors, EndpointTable, ::testing::Values("cyclonedds"),
-                         [](const auto& i) { return std::string(i.param); });
+INSTANTIATE_TEST_SUITE_P(Deployments, EndpointTable,
+                         ::testing::Values(Stack{"sim.yaml", "teleop"}, Stack{"ros.yaml", "ros_adapter"}),
+                         [](const auto& i) { return std::string(i.param.operator_role); });
 
 }  // namespace
 }  // namespace chassis

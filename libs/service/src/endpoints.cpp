@@ -43,6 +43,14 @@ const std::vector<Row>& rows() {
       {.role = "can_gateway",
        .writes = service_writes({t::wheel_state.name, t::estop.name}),
        .reads = {t::motor_commands.name, t::operator_input.name, t::estop.name}},
+      // The ROS 2 door (services/ros_adapter): into the stack only operator
+      // input; out of it odometry, wheel state, diagnostics, health and the
+      // e-stop. Its second participant, the ROS side, holds only ROS topics
+      // ("rt/..." DDS names, whatever namespace its configuration gives them).
+      {.role = "ros_adapter",
+       .writes = service_writes({t::operator_input.name, "rt/*"}),
+       .reads = {t::odometry.name, t::wheel_state.name, t::diagnostics.name, t::service_status.name, t::estop.name,
+                 "rt/*"}},
       // The logger: the recorder reads every topic; the replayer publishes
       // what it replays.
       {.role = "recorder",
