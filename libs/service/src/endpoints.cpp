@@ -34,11 +34,11 @@ const std::vector<Row>& rows() {
        .reads = {t::body_setpoint.name, t::wheel_state.name}},
       {.role = "fuzzy_pid",
        .writes = service_writes({t::motor_commands.name, t::controller_state.name, t::loop_stats.name, t::estop.name}),
-       .reads = {t::operator_input.name, t::wheel_targets.name, t::wheel_state.name, t::estop.name}},
+       .reads = {t::operator_input.name, t::wheel_targets.name, t::wheel_state.name, t::imu.name, t::estop.name}},
       // The simulated vehicle, in either frontend (DDS motor commands, or
       // CAN frames from a gateway).
       {.role = "sim",
-       .writes = service_writes({t::wheel_state.name, t::true_pose.name}),
+       .writes = service_writes({t::wheel_state.name, t::true_pose.name, t::imu.name}),
        .reads = {t::motor_commands.name, t::estop.name}},
       {.role = "can_gateway",
        .writes = service_writes({t::wheel_state.name, t::estop.name}),
