@@ -82,7 +82,7 @@ chassis_test(topic_catalog_test SOURCES topic_catalog_test.cpp LIBS chassis::ser
 # run time by chassis-security.
 chassis_test(security_files_test SOURCES security_files_test.cpp LIBS chassis::dds chassis::service chassis::test_support
              LABELS integration)
-add_dependencies(security_files_test chassis-security sim distributor fuzzy_pid planner teleop logger)
+add_dependencies(security_files_test chassis-security bridge sim distributor fuzzy_pid planner teleop logger)
 chassis_test(security_test SOURCES security_test.cpp LIBS chassis::dds chassis::test_support LABELS integration)
 add_dependencies(security_test chassis-security dds_probe sim distributor fuzzy_pid planner teleop logger)
 add_executable(outsider outsider.cpp)
@@ -90,11 +90,24 @@ target_link_libraries(outsider PRIVATE chassis::options chassis::cli chassis::co
 set_target_properties(outsider PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/tests")
 chassis_test(secured_stack_test SOURCES secured_stack_test.cpp LIBS chassis::dds chassis::service chassis::test_support
              LABELS integration TIMEOUT 600 RUN_SERIAL)
-add_dependencies(secured_stack_test chassis-security chassis-launch chassis-experiment outsider sim distributor
+add_dependencies(secured_stack_test chassis-security chassis-launch chassis-experiment outsider bridge sim distributor
                  fuzzy_pid planner teleop logger)
 chassis_test(endpoint_table_test SOURCES endpoint_table_test.cpp LIBS chassis::dds chassis::service chassis::test_support
              LABELS integration RUN_SERIAL)
-add_dependencies(endpoint_table_test chassis-launch chassis-status sim distributor fuzzy_pid planner teleop ros_adapter logger)
+add_dependencies(endpoint_table_test chassis-launch chassis-status bridge sim distributor fuzzy_pid planner teleop ros_adapter logger)
+
+# The Foxglove bridge on a live sim stack with real clients (Node.js: Foxglove's
+# protocol client and decoders; Chromium for the status page). Its tests share
+# one stack and run in order in one process, so it is one ctest test rather
+# than one per gtest case (gtest_discover_tests would start the stack six times).
+find_package(nlohmann_json 3 REQUIRED)
+add_executable(bridge_stack_test bridge_stack_test.cpp)
+target_link_libraries(bridge_stack_test PRIVATE chassis::options GTest::gtest GTest::gtest_main chassis::service
+                      chassis::core chassis::test_support nlohmann_json::nlohmann_json)
+set_target_properties(bridge_stack_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/tests")
+add_dependencies(bridge_stack_test bridge sim distributor fuzzy_pid planner logger_traffic chassis-status)
+add_test(NAME bridge_stack_test COMMAND bridge_stack_test)
+set_tests_properties(bridge_stack_test PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 420)
 
 # ROS 2 on the wire (services/ros_adapter): a DDS participant that knows no
 # stack type (ros_probe), driven by tests/js/ros_wire.mjs with the npm ROS 2
