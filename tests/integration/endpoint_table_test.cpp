@@ -24,6 +24,8 @@ using namespace std::chrono_literals;
 struct Stack {
   const char* deployment;  // under deploy/
   const char* operator_role;  // the service that makes operator input
+  const char* services_up;    // chassis-launch's line once all are up
+  std::set<std::string> roles;  // besides the operator, launcher and status
 };
 
 class EndpointTable : public ::testing::TestWithParam<Stack> {
@@ -70,7 +72,7 @@ TEST_P(EndpointTable, HoldsEveryEndpointTheStackCreates) {
                                 "recorder=" + dir.path() + "/run.mcap"};
   if (std::string(GetParam().operator_role) == "teleop") args.insert(args.end(), {"--config-for", "teleop=" + teleop});
   Process launch(args, env);
-  ASSERT_TRUE(launch.wait_for_output("all 6 services up", 60s)) << launch.output();
+  ASSERT_TRUE(launch.wait_for_output(GetParam().services_up, 60s)) << launch.output();
   Process status({testing::bin("chassis-status"), "--deployment", deployment, "--for", "3",
                   "--no-color"},
                  env);
@@ -96,12 +98,16 @@ TEST_P(EndpointTable, HoldsEveryEndpointTheStackCreates) {
   }
   EXPECT_EQ(unlisted, "") << "endpoints missing from libs/service/src/endpoints.cpp:" << unlisted;
   // Every program of the deployment was seen, so the check covered it.
-  EXPECT_EQ(roles_seen, (std::set<std::string>{"sim", "distributor", "fuzzy_pid", "planner", "recorder",
-                                               GetParam().operator_role, "launcher", "status"}));
+  auto expected = GetParam().roles;
+  expected.insert({GetParam().operator_role, "launcher", "status"});
+  EXPECT_EQ(roles_seen, expected);
 }
 
 INSTANTIATE_TEST_SUITE_P(Deployments, EndpointTable,
-                         ::testing::Values(Stack{"sim.yaml", "teleop"}, Stack{"ros.yaml", "ros_adapter"}),
+                         ::testing::Values(Stack{"sim.yaml", "teleop", "all 7 services up",
+                                                 {"sim", "distributor", "fuzzy_pid", "planner", "recorder", "bridge"}},
+                                           Stack{"ros.yaml", "ros_adapter", "all 6 services up",
+                                                 {"sim", "distributor", "fuzzy_pid", "planner", "recorder"}}),
                          [](const auto& i) { return std::string(i.param.operator_role); });
 
 }  // namespace

@@ -49,11 +49,12 @@ class SecuredStack : public ::testing::TestWithParam<const char*> {
     return e;
   }
 
-  // The stack without teleop: the vehicle at rest, waiting for an operator.
+  // The stack without teleop (and without the bridge, a view that would take
+  // its port): the vehicle at rest, waiting for an operator.
   void start() {
     launch_ = std::make_unique<Process>(
         std::vector<std::string>{testing::bin("chassis-launch"), testing::source_path("deploy/sim.yaml"), "--keystore",
-                                 ks_->path(), "--skip", "teleop", "--quiet", "--no-color", "--log-dir",
+                                 ks_->path(), "--skip", "teleop", "--skip", "bridge", "--quiet", "--no-color", "--log-dir",
                                  dir_.path() + "/logs", "--arg-for", "recorder=-o", "--arg-for",
                                  "recorder=" + dir_.path() + "/run.mcap"},
         env());

@@ -131,6 +131,28 @@ TEST_F(SecurityFiles, AReplayerMayPublishWhatItReplays) {
   EXPECT_NE(grant.find("subscribe chassis/replay/command\n"), std::string::npos) << grant;
 }
 
+// The bridge may publish operator input only where its configuration lets
+// clients publish (deploy/sim.yaml's does not).
+TEST_F(SecurityFiles, TheBridgePublishesOperatorInputOnlyWhenConfiguredTo) {
+  const std::string shipped = read(fs::path(ks_->identity("bridge@local")) / "grant.txt");
+  EXPECT_NE(shipped.find("publish chassis/health/bridge\n"), std::string::npos) << shipped;
+  EXPECT_NE(shipped.find("subscribe *\n"), std::string::npos) << shipped;
+  EXPECT_EQ(shipped.find("publish chassis/operator_input\n"), std::string::npos) << shipped;
+
+  testing::TempDir dir;
+  std::string config = read(testing::source_path("deploy/config/bridge.yaml"));
+  const auto at = config.find("client_publish: false");
+  ASSERT_NE(at, std::string::npos);
+  config.replace(at, std::string("client_publish: false").size(), "client_publish: true");
+  const std::string bridge = dir.write("bridge.yaml", config);
+  const std::string deployment = dir.write(
+      "panel.yaml", "name: panel\nhosts:\n  local:\n    address: 127.0.0.1\nservices:\n  bridge:\n    host: local\n"
+                    "    config: " + bridge + "\n");
+  Keystore ks(deployment);
+  const std::string grant = read(fs::path(ks.identity("bridge@local")) / "grant.txt");
+  EXPECT_NE(grant.find("publish chassis/operator_input\n"), std::string::npos) << grant;
+}
+
 TEST_F(SecurityFiles, ProvisioningAgainKeepsWhatFits) {
   const fs::path planner = ks_->identity("planner@local");
   const std::string key = read(planner / "key.pem"), perm = read(planner / "permissions.p7s");

@@ -257,6 +257,12 @@ Endpoints endpoints_of(const launcher::Identity& id) {
   for (auto t : row->reads) add_unique(e.subscribe, std::string(t));
   if (row->reads_everything) add_unique(e.subscribe, "*");
   if (row->writes_recorded_topics && id.service != nullptr) replayed_topics(*id.service, e);
+  for (const auto& c : row->writes_if_configured) {
+    if (id.service == nullptr || !id.service->config) continue;
+    if (config::Node::load_file(*id.service->config).get_or<bool>(std::string(c.key), false)) {
+      for (auto t : c.writes) add_unique(e.publish, std::string(t));
+    }
+  }
   return e;
 }
 

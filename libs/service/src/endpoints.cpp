@@ -51,6 +51,13 @@ const std::vector<Row>& rows() {
        .writes = service_writes({t::operator_input.name, "rt/*"}),
        .reads = {t::odometry.name, t::wheel_state.name, t::diagnostics.name, t::service_status.name, t::estop.name,
                  "rt/*"}},
+      // The Foxglove bridge (services/bridge): a live view of every topic;
+      // operator input from a client only where its configuration says
+      // client_publish: true.
+      {.role = "bridge",
+       .writes = service_writes({t::bridge_status.name}),
+       .reads_everything = true,
+       .writes_if_configured = {{.key = "client_publish", .writes = {t::operator_input.name}}}},
       // The logger: the recorder reads every topic; the replayer publishes
       // what it replays.
       {.role = "recorder",

@@ -28,6 +28,14 @@ struct Row {
   // top of the topics above.
   bool reads_everything = false;
   bool writes_recorded_topics = false;
+  // Topics it writes only when a boolean key of its configuration file is
+  // true (the bridge's client_publish): granted from the service's
+  // configuration when the keystore is provisioned.
+  struct IfConfigured {
+    std::string_view key{};
+    std::vector<std::string_view> writes{};
+  };
+  std::vector<IfConfigured> writes_if_configured{};
 };
 
 // Every row: the services, the logger's two roles, and the tools that join
