@@ -76,7 +76,7 @@ Keystore* SecurityFiles::other_ = nullptr;
 
 const std::vector<std::string> kSimIdentities = {"sim@local",     "distributor@local", "fuzzy_pid@local",
                                                  "planner@local", "recorder@local",    "teleop@local",
-                                                 "launcher@local", "status@local"};
+                                                 "bridge@local",   "launcher@local",    "status@local"};
 
 TEST_F(SecurityFiles, EveryIdentityOfTheDeploymentPasses) {
   for (const auto& name : kSimIdentities) {
@@ -158,7 +158,9 @@ TEST_F(SecurityFiles, ProvisioningAgainKeepsWhatFits) {
   const std::string key = read(planner / "key.pem"), perm = read(planner / "permissions.p7s");
   std::string out;
   ASSERT_EQ(ks_->run({"provision", testing::source_path("deploy/sim.yaml"), "-o", ks_->path()}, &out), 0) << out;
-  EXPECT_NE(out.find("(0 issued, 8 kept), 0 permissions signed"), std::string::npos) << out;
+  EXPECT_NE(out.find("(0 issued, " + std::to_string(kSimIdentities.size()) + " kept), 0 permissions signed"),
+            std::string::npos)
+      << out;
   EXPECT_EQ(read(planner / "key.pem"), key);
   EXPECT_EQ(read(planner / "permissions.p7s"), perm);
 }

@@ -80,7 +80,7 @@ const std::vector<Row>& rows() {
       // chassis-status: reads only.
       {.role = "status",
        .reads = {t::service_status.name, t::launcher_status.name, t::loop_stats.name, t::diagnostics.name,
-                 t::estop.name}},
+                 t::estop.name, t::bridge_status.name}},
   };
   return r;
 }
