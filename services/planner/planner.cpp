@@ -18,20 +18,28 @@ std::string format(const char* f, auto... args) {
   return buf;
 }
 
-AxisLimits read_axis(const Node& n, const char* unit_v, const char* unit_a, const char* unit_j) {
+// Plausible ranges, argued in README.md ("Configuration").
+struct AxisRanges {
+  config::InRange<double> speed, accel, jerk;
+};
+constexpr AxisRanges kLinear{{0.01, 5.0}, {0.01, 10.0}, {0.01, 100.0}};
+constexpr AxisRanges kYaw{{0.01, 5.0}, {0.01, 20.0}, {0.01, 200.0}};
+
+AxisLimits read_axis(const Node& n, const char* unit_v, const char* unit_a, const char* unit_j, const AxisRanges& r) {
   AxisLimits l;
-  l.speed = n.get<double>(std::string("speed_") + unit_v, config::positive);
-  l.accel = n.get<double>(std::string("accel_") + unit_a, config::positive);
-  l.decel = n.get<double>(std::string("decel_") + unit_a, config::positive);
-  l.jerk = n.get<double>(std::string("jerk_") + unit_j, config::positive);
+  l.speed = n.get<double>(std::string("speed_") + unit_v, r.speed);
+  l.accel = n.get<double>(std::string("accel_") + unit_a, r.accel);
+  l.decel = n.get<double>(std::string("decel_") + unit_a, r.accel);
+  l.jerk = n.get<double>(std::string("jerk_") + unit_j, r.jerk);
   return l;
 }
 
 StickScale read_scale(const Node& n, const PlannerConfig& c) {
   StickScale s;
-  s.vx_mps = n.get<double>("vx_mps", config::non_negative);
-  s.vy_mps = n.get<double>("vy_mps", config::non_negative);
-  s.wz_radps = n.get<double>("wz_radps", config::non_negative);
+  // Bounded by the axis limits below; the range only keeps absurd numbers out of the message.
+  s.vx_mps = n.get<double>("vx_mps", config::in_range(0.0, 5.0));
+  s.vy_mps = n.get<double>("vy_mps", config::in_range(0.0, 5.0));
+  s.wz_radps = n.get<double>("wz_radps", config::in_range(0.0, 5.0));
   // Full stick must be reachable, or part of the stick's travel does nothing.
   auto check = [&](const char* key, double v, double limit, const char* limit_key) {
     if (v > limit) n.at(key).fail(format("%.3f exceeds %s (%.3f)", v, limit_key, limit));
@@ -44,41 +52,40 @@ StickScale read_scale(const Node& n, const PlannerConfig& c) {
 
 using units::ms_to_ns;
 
-bool finite(double v) { return std::isfinite(v); }
-
 }  // namespace
 
 PlannerConfig read_config(const Node& cfg) {
   PlannerConfig c;
   c.rate_hz = cfg.get_or<double>("rate_hz", 50.0, config::in_range(1.0, 1000.0));
   if (auto in = cfg.child("input")) {
-    c.input_timeout_ns = ms_to_ns(in->get_or<double>("timeout_ms", 250.0, config::positive));
+    c.input_timeout_ns = ms_to_ns(in->get_or<double>("timeout_ms", 250.0, config::in_range(10.0, 2000.0)));
     c.require_deadman = in->get_or<bool>("require_deadman", true);
+    c.reset_after_timeout = in->get_or<bool>("reset_after_timeout", false);
   }
-  c.odometry_timeout_ns = ms_to_ns(cfg.get_or<double>("odometry_timeout_ms", 200.0, config::positive));
+  c.odometry_timeout_ns = ms_to_ns(cfg.get_or<double>("odometry_timeout_ms", 200.0, config::in_range(10.0, 2000.0)));
   const Node lim = cfg.at("limits");
-  c.vx = read_axis(lim.at("vx"), "mps", "mps2", "mps3");
-  c.vy = read_axis(lim.at("vy"), "mps", "mps2", "mps3");
-  c.wz = read_axis(lim.at("wz"), "radps", "radps2", "radps3");
+  c.vx = read_axis(lim.at("vx"), "mps", "mps2", "mps3", kLinear);
+  c.vy = read_axis(lim.at("vy"), "mps", "mps2", "mps3", kLinear);
+  c.wz = read_axis(lim.at("wz"), "radps", "radps2", "radps3", kYaw);
   if (auto st = cfg.child("stop")) c.stop_jerk_limited = st->get_or<bool>("jerk_limited", false);
   const Node sticks = cfg.at("sticks");
   c.normal = read_scale(sticks.at("normal"), c);
   c.turbo = read_scale(sticks.at("turbo"), c);
   if (auto h = cfg.child("heading_hold")) {
-    c.heading_gain_per_s = h->get_or<double>("gain_per_s", c.heading_gain_per_s, config::non_negative);
-    c.heading_max_rate_radps = h->get_or<double>("max_rate_radps", c.heading_max_rate_radps, config::positive);
+    c.heading_gain_per_s = h->get_or<double>("gain_per_s", c.heading_gain_per_s, config::in_range(0.0, 20.0));
+    c.heading_max_rate_radps = h->get_or<double>("max_rate_radps", c.heading_max_rate_radps, config::in_range(0.001, 2.0));
   }
   if (auto l = cfg.child("line_hold")) {
-    c.line_gain_per_s = l->get_or<double>("gain_per_s", c.line_gain_per_s, config::non_negative);
-    c.line_max_correction_mps = l->get_or<double>("max_correction_mps", c.line_max_correction_mps, config::positive);
+    c.line_gain_per_s = l->get_or<double>("gain_per_s", c.line_gain_per_s, config::in_range(0.0, 20.0));
+    c.line_max_correction_mps = l->get_or<double>("max_correction_mps", c.line_max_correction_mps, config::in_range(0.001, 2.0));
   }
   if (auto p = cfg.child("path")) {
     auto& f = c.path;
-    f.lateral_gain_per_s = p->get_or<double>("lateral_gain_per_s", f.lateral_gain_per_s, config::non_negative);
-    f.heading_gain_per_s = p->get_or<double>("heading_gain_per_s", f.heading_gain_per_s, config::non_negative);
-    f.max_correction_mps = p->get_or<double>("max_correction_mps", f.max_correction_mps, config::positive);
-    f.max_lateral_accel_mps2 = p->get_or<double>("max_lateral_accel_mps2", 1.0, config::positive);
-    f.arrival_tolerance_m = p->get_or<double>("arrival_tolerance_m", f.arrival_tolerance_m, config::positive);
+    f.lateral_gain_per_s = p->get_or<double>("lateral_gain_per_s", f.lateral_gain_per_s, config::in_range(0.0, 20.0));
+    f.heading_gain_per_s = p->get_or<double>("heading_gain_per_s", f.heading_gain_per_s, config::in_range(0.0, 20.0));
+    f.max_correction_mps = p->get_or<double>("max_correction_mps", f.max_correction_mps, config::in_range(0.001, 2.0));
+    f.max_lateral_accel_mps2 = p->get_or<double>("max_lateral_accel_mps2", 1.0, config::in_range(0.01, 10.0));
+    f.arrival_tolerance_m = p->get_or<double>("arrival_tolerance_m", f.arrival_tolerance_m, config::in_range(0.001, 5.0));
   } else {
     c.path.max_lateral_accel_mps2 = 1.0;
   }
@@ -92,6 +99,7 @@ const char* to_string(StopReason r) {
     case StopReason::Deadman: return "deadman released";
     case StopReason::EStop: return "e-stop";
     case StopReason::Rearm: return "waiting for neutral after e-stop";
+    case StopReason::Returned: return "waiting for neutral after an operator timeout";
     case StopReason::Idle: return "idle";
     case StopReason::NoOdometry: return "no odometry";
     case StopReason::PathError: return "path error";
@@ -101,7 +109,13 @@ const char* to_string(StopReason r) {
 }
 
 Planner::Planner(PlannerConfig config, std::map<std::string, PathSpec> paths)
-    : config_(std::move(config)), paths_(std::move(paths)), guard_(config_.vx, config_.vy, config_.wz) {}
+    : config_(std::move(config)), paths_(std::move(paths)), guard_(config_.vx, config_.vy, config_.wz) {
+  service::InputLimits own;
+  own.vx_mps = config_.vx.speed;
+  own.vy_mps = config_.vy.speed;
+  own.yaw_rate_radps = config_.wz.speed;
+  input_limits_ = config_.vehicle_limits.tighten(own);
+}
 
 void Planner::notice(msg::DiagnosticLevel level, std::string key, std::string message) {
   notices_.push_back({level, std::move(key), std::move(message)});
@@ -111,47 +125,42 @@ std::vector<Notice> Planner::take_notices() { return std::exchange(notices_, {})
 
 EStopRequest Planner::take_estop_request() { return std::exchange(estop_request_, EStopRequest::None); }
 
-bool Planner::on_input(const msg::OperatorInput& in, std::int64_t now_ns) {
-  // The e-stop button first: it counts even in an input refused below.
-  if (in.estop && !estop_button_) {
+bool Planner::on_input(const msg::OperatorInput& in, std::int64_t now_ns, bool from_operator,
+                       const std::string& why_not) {
+  const std::string source = in.header.source.str();
+  if (buttons_.size() > 64) std::erase_if(buttons_, [&](const auto& kv) { return kv.first != source; });
+  Buttons& was = buttons_[source];
+  // The e-stop button first: anyone may stop the vehicle, and a press counts
+  // even in an input refused below.
+  if (in.estop && !was.estop) {
     own_estop_ = true;
     estop_request_ = EStopRequest::Engage;
-    estop_reason_ = "e-stop button (" + in.header.source.str() + ")";
+    estop_reason_ = "e-stop button (" + source + ")";
+  }
+  const bool reset_edge = in.reset && !was.reset && !in.estop;
+  was = {in.estop, in.reset};
+  if (!from_operator) {
+    if (reset_edge) {
+      notice(msg::DiagnosticLevel::Warn, "reset.refused", "reset refused: " + why_not);
+    } else {
+      notice(msg::DiagnosticLevel::Warn, "operator_input.not_operator",
+             "OperatorInput ignored: " + why_not + "; only the deployment's operators drive the vehicle");
+    }
+    return false;
   }
   // Released even when this instance did not engage it: a planner restarted
   // while its e-stop was latched must still be able to release it in every
   // other process's monitor. Another process's e-stop stays theirs.
-  if (in.reset && !reset_button_ && !in.estop) {
+  if (reset_edge) {
     own_estop_ = false;
+    need_reset_ = false;
     estop_request_ = EStopRequest::Release;
     notice(msg::DiagnosticLevel::Info, "estop.reset", "operator reset: the planner's e-stop is released");
   }
-  estop_button_ = in.estop;
-  reset_button_ = in.reset;
 
-  const auto mode = static_cast<std::int32_t>(in.mode);
-  if (mode < 0 || mode >= msg::EnumTraits<msg::DriveMode>::count) {
-    notice(msg::DiagnosticLevel::Error, "operator_input.mode", format("OperatorInput mode %d is not a DriveMode; refused", mode));
-    return false;
-  }
-  const double values[] = {in.stick_x, in.stick_y, in.stick_yaw, in.oblique_angle_rad, in.vx_mps, in.vy_mps, in.wz_radps};
-  for (double v : values) {
-    if (!finite(v)) {
-      notice(msg::DiagnosticLevel::Error, "operator_input.not_finite", "OperatorInput has a NaN or infinite value; refused");
-      return false;
-    }
-  }
-  constexpr double tol = 1e-9;
-  if (std::abs(in.stick_x) > 1 + tol || std::abs(in.stick_y) > 1 + tol || std::abs(in.stick_yaw) > 1 + tol) {
-    notice(msg::DiagnosticLevel::Error, "operator_input.stick_range",
-           format("OperatorInput stick (%.3f, %.3f, %.3f) outside [-1, 1]; refused", in.stick_x, in.stick_y, in.stick_yaw));
-    return false;
-  }
-  if (in.direct_velocity && (std::abs(in.vx_mps) > config_.vx.speed + tol || std::abs(in.vy_mps) > config_.vy.speed + tol ||
-                             std::abs(in.wz_radps) > config_.wz.speed + tol)) {
-    notice(msg::DiagnosticLevel::Error, "operator_input.velocity_range",
-           format("OperatorInput velocity (%.3f m/s, %.3f m/s, %.3f rad/s) beyond the planner's limits; refused",
-                  in.vx_mps, in.vy_mps, in.wz_radps));
+  // The door rule of OperatorInput (libs/service validate.hpp).
+  if (auto why = service::check(in, input_limits_)) {
+    notice(msg::DiagnosticLevel::Error, why->key, why->message);
     return false;
   }
   // A scenario's direct velocities are smooth functions of time (§3.2's
@@ -181,8 +190,8 @@ bool Planner::on_input(const msg::OperatorInput& in, std::int64_t now_ns) {
 }
 
 bool Planner::on_odometry(const msg::Odometry& o, std::int64_t now_ns) {
-  if (!finite(o.x_m) || !finite(o.y_m) || !finite(o.yaw_rad)) {
-    notice(msg::DiagnosticLevel::Error, "odometry.not_finite", "Odometry pose has a NaN or infinite value; ignored");
+  if (auto why = service::check(o, input_limits_)) {
+    notice(msg::DiagnosticLevel::Error, why->key, why->message);
     return false;
   }
   odom_ = o;
@@ -247,6 +256,13 @@ void Planner::set_stop(StopReason r) {
     case StopReason::Rearm:
       notice(msg::DiagnosticLevel::Info, "estop.rearm",
              "e-stop released: waiting for neutral sticks (and the deadman released) before moving");
+      break;
+    case StopReason::Returned:
+      notice(msg::DiagnosticLevel::Warn, "operator_input.returned",
+             need_reset_ ? "OperatorInput back after a timeout: waiting for a reset and neutral sticks (deadman "
+                           "released) before moving"
+                         : "OperatorInput back after a timeout: waiting for neutral sticks (deadman released) before "
+                           "moving");
       break;
     case StopReason::NoOdometry:
       notice(msg::DiagnosticLevel::Error, "odometry.stale",
@@ -374,13 +390,24 @@ msg::BodySetpoint Planner::step(std::int64_t now_ns, double dt, bool estop_engag
   const bool fresh = have_input_ && now_ns - input_rx_ns_ <= config_.input_timeout_ns;
   if (!fresh) {
     why = StopReason::NoInput;
+    if (have_input_ && !returned_) {
+      // An operator that went silent (frozen, unplugged, out of range) and
+      // comes back does not resume motion by itself: it must be seen at
+      // neutral first (and reset, where configured).
+      rearm_ = true;
+      returned_ = true;
+      need_reset_ = config_.reset_after_timeout;
+    }
   } else {
     if (input_.mode != mode_) enter_mode(input_.mode);
-    if (rearm_ && neutral()) rearm_ = false;
+    if (rearm_ && neutral() && !need_reset_) {
+      rearm_ = false;
+      returned_ = false;
+    }
     if (config_.require_deadman && !input_.deadman) {
       why = StopReason::Deadman;
     } else if (rearm_) {
-      why = StopReason::Rearm;
+      why = returned_ ? StopReason::Returned : StopReason::Rearm;
     } else {
       kinematics::BodyTwist rate;
       const auto cmd = commanded_velocity(now_ns, &rate);

@@ -40,6 +40,8 @@ target_compile_definitions(can_latency PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOU
 chassis_executable(launch_to_drive SOURCES launch_to_drive.cpp LIBS chassis::cli chassis::dds chassis::service chassis::core chassis::test_support)
 add_dependencies(launch_to_drive chassis-launch chassis-security sim distributor fuzzy_pid planner teleop logger)
 
+# The MCAP reader (open, read, scan, chunk check, recover) through its public API; see docs/benchmarks.md.
+chassis_executable(mcap_bench SOURCES mcap_bench.cpp LIBS chassis::mcap benchmark::benchmark)
 # The Foxglove bridge's forwarding rate and added latency beside a counting
 # subscriber and the recorder; see docs/benchmarks.md. Its WebSocket client is
 # websocketpp, compiled as C++17 (services/bridge/ws_server.hpp says why).

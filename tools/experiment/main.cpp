@@ -91,6 +91,10 @@ struct Options {
   fs::path keystore;  // empty: no DDS Security
   bool strict = false;
   bool analyze_only = false;
+  // SERVICE=FILE: that service's configuration instead of the deployment's
+  // (chassis-campaign replay: a randomised vehicle's sim.yaml, a
+  // controller's fuzzy_pid.yaml). A fuzzy_pid one replaces --tuning's.
+  std::vector<std::string> config_for;
 };
 
 std::atomic<bool> g_interrupted{false};
@@ -103,7 +107,7 @@ void on_signal(int) {
 // The scenario's length, for the progress line.
 double scenario_end_s(const fs::path& file) {
   const auto root = cs::config::Node::load_file(file);
-  const double end = root.get<double>("end_s", cs::config::positive);
+  const double end = root.get<double>("end_s", cs::config::in_range(0.0, 86400.0));
   root.mark_used();
   return end;
 }
@@ -161,7 +165,13 @@ bool run_stack(const Options& o, const std::string& label, const fs::path& dir, 
     argv.push_back("--keystore");
     argv.push_back(o.keystore.string());
   }
-  if (tuning == "fixed") {
+  bool own_fuzzy_pid = false;
+  for (const auto& kv : o.config_for) {
+    argv.push_back("--config-for");
+    argv.push_back(kv);
+    own_fuzzy_pid = own_fuzzy_pid || kv.rfind("fuzzy_pid=", 0) == 0;
+  }
+  if (tuning == "fixed" && !own_fuzzy_pid) {
     argv.push_back("--config-for");
     argv.push_back("fuzzy_pid=" + (fs::path(CHASSIS_DEPLOY_DIR) / "config" / "fuzzy_pid_fixed.yaml").string());
   }
@@ -288,6 +298,11 @@ int main(int argc, char** argv) {
                  "the run as the identity experiment@<host> of DIR (chassis-security add DIR experiment@local --role "
                  "experiment)")
       ->type_name("DIR");
+  app.add_option("--config-for", o.config_for,
+                 "SERVICE=FILE: run that service with this configuration (repeatable; a fuzzy_pid one replaces "
+                 "--tuning's file, so give one --tuning)")
+      ->type_name("SERVICE=FILE")
+      ->check(cs::cli::key_value());
   app.add_option("--analyze", analyze, "compute the report from the recordings of an earlier --out DIR")
       ->type_name("DIR")
       ->excludes(out_opt);

@@ -95,7 +95,13 @@ Deployment load_deployment(const std::filesystem::path& file, const std::filesys
   if (!overrides.keystore.empty()) d.keystore = std::filesystem::absolute(overrides.keystore);
 
   if (auto c = root.child("clock")) {
-    d.max_clock_offset_ms = c->get_or<double>("max_offset_ms", d.max_clock_offset_ms, config::positive);
+    d.max_clock_offset_ms = c->get_or<double>("max_offset_ms", d.max_clock_offset_ms, config::in_range(0.01, 10000.0));
+  }
+  if (auto sd = root.child("shutdown")) {
+    d.shutdown.estop = sd->get_or<bool>("estop", d.shutdown.estop);
+    d.shutdown.rest_timeout_ms = sd->get_or<int>("rest_timeout_ms", d.shutdown.rest_timeout_ms, config::in_range(0, 60000));
+    d.shutdown.rest_speed_radps =
+        sd->get_or<double>("rest_speed_radps", d.shutdown.rest_speed_radps, config::in_range(0.001, 10.0));
   }
 
   const auto hosts = root.at("hosts");
@@ -137,13 +143,18 @@ Deployment load_deployment(const std::filesystem::path& file, const std::filesys
   }
 
   const auto defaults = root.child("defaults");
-  auto def_int = [&](const char* key, int fallback) {
-    return defaults ? defaults->get_or<int>(key, fallback, config::non_negative) : fallback;
+  // Plausible ranges, argued in docs/deployment.md; a service's own keys take the same.
+  const auto stop_range = config::in_range(1, 600'000);
+  const auto ready_range = config::in_range(1, 3'600'000);
+  const auto restarts_range = config::in_range(0, 1000);
+  const auto delay_range = config::in_range(0, 3'600'000);
+  auto def_int = [&](const char* key, int fallback, config::InRange<int> range) {
+    return defaults ? defaults->get_or<int>(key, fallback, range) : fallback;
   };
-  const int default_stop = def_int("stop_timeout_ms", 3000);
-  const int default_ready = def_int("ready_timeout_ms", 15000);
-  const int default_restarts = def_int("max_restarts", 3);
-  const int default_delay = def_int("restart_delay_ms", 500);
+  const int default_stop = def_int("stop_timeout_ms", 3000, stop_range);
+  const int default_ready = def_int("ready_timeout_ms", 15000, ready_range);
+  const int default_restarts = def_int("max_restarts", 3, restarts_range);
+  const int default_delay = def_int("restart_delay_ms", 500, delay_range);
 
   std::vector<ServiceSpec> specs;
   std::map<std::string, config::Node> nodes;
@@ -187,19 +198,45 @@ Deployment load_deployment(const std::filesystem::path& file, const std::filesys
                                           {{"never", Restart::Never},
                                            {"on-failure", Restart::OnFailure},
                                            {"always", Restart::Always}});
-    spec.max_restarts = s.get_or<int>("max_restarts", default_restarts, config::non_negative);
-    spec.restart_delay_ms = s.get_or<int>("restart_delay_ms", default_delay, config::non_negative);
+    spec.max_restarts = s.get_or<int>("max_restarts", default_restarts, restarts_range);
+    spec.restart_delay_ms = s.get_or<int>("restart_delay_ms", default_delay, delay_range);
     spec.ready_line = s.get_or<std::string>("ready", name + " ready");
     if (spec.ready_line == "none") spec.ready_line.clear();
-    spec.ready_timeout_ms = s.get_or<int>("ready_timeout_ms", default_ready, config::positive);
-    spec.stop_timeout_ms = s.get_or<int>("stop_timeout_ms", default_stop, config::positive);
+    spec.ready_timeout_ms = s.get_or<int>("ready_timeout_ms", default_ready, ready_range);
+    spec.stop_timeout_ms = s.get_or<int>("stop_timeout_ms", default_stop, stop_range);
     spec.required = s.get_or<bool>("required", true);
+    const auto stem = spec.executable.stem().string();
+    spec.vehicle_interface = s.get_or<bool>("vehicle_interface", stem == "sim" || stem == "can_gateway");
     spec.depends_on = s.get_or<std::vector<std::string>>("depends_on", {});
     if (auto e = s.child("env")) {
       for (const auto& [k, v] : e->entries()) spec.env[k] = v.as<std::string>();
     }
     nodes.emplace(name, s);
     specs.push_back(std::move(spec));
+  }
+  // Who drives and may release a stop: services of this deployment by name,
+  // or "<service>@<host>" for a console it does not launch.
+  if (auto ops = root.child("operators")) {
+    for (const auto& item : ops->items()) {
+      const auto entry = item.as<std::string>();
+      const auto at = entry.find('@');
+      if (at != std::string::npos) {
+        check_name(item, entry.substr(0, at), "operator service", kMaxSourceName);
+        check_name(item, entry.substr(at + 1), "operator host", kMaxHostName);
+        d.operators.push_back(entry);
+        continue;
+      }
+      auto it = std::find_if(specs.begin(), specs.end(), [&](const ServiceSpec& x) { return x.name == entry; });
+      if (it == specs.end()) {
+        item.fail("operators: no service named '" + entry + "' (name one of the services, or write <service>@<host>)");
+      }
+      d.operators.push_back(it->name + "@" + it->host);
+    }
+    if (d.operators.empty()) ops->fail("operators: name at least one operator console (by default every teleop)");
+  } else {
+    for (const auto& spec : specs) {
+      if (spec.executable.stem() == "teleop") d.operators.push_back(spec.name + "@" + spec.host);
+    }
   }
   root.check_all_used();
 
@@ -253,6 +290,12 @@ Deployment load_deployment(const std::filesystem::path& file, const std::filesys
   return d;
 }
 
+std::string Deployment::operators_env() const {
+  std::string s;
+  for (const auto& o : operators) s += (s.empty() ? "" : ",") + o;
+  return s;
+}
+
 std::vector<std::string> command_line(const ServiceSpec& s) {
   std::vector<std::string> argv{s.executable.string()};
   argv.insert(argv.end(), s.command.begin(), s.command.end());
@@ -281,6 +324,7 @@ std::map<std::string, std::string> service_environment(const Deployment& d, cons
   if (d.secured()) env["CHASSIS_DDS_SECURITY"] = identity_dir(d.keystore, host.name, s.name + "@" + host.name).string();
   env["CHASSIS_HOST"] = host.name;
   if (s.priority > 0) env["CHASSIS_RT_PRIORITY"] = std::to_string(s.priority);
+  if (!d.operators.empty()) env["CHASSIS_OPERATORS"] = d.operators_env();  // who may drive and release
   for (const auto& [k, v] : s.env) env[k] = v;
   return env;
 }

@@ -57,7 +57,7 @@ Setup load(const Files& files, const Timing& timing) {
   const fs::path ffile = files.fuzzy_pid.empty() ? deploy / "config" / "fuzzy_pid.yaml" : files.fuzzy_pid;
   const auto fcfg = Node::load_file(ffile);
   s.controller = fuzzy_pid::read_controller_config(fcfg, relative_to(ffile), s.vehicle.max_wheel_speed_radps);
-  s.controller.period_s = 1.0 / fcfg.at("loop").get<double>("rate_hz");
+  s.controller.period_s = 1.0 / fcfg.at("loop").get<double>("rate_hz", config::in_range(1.0, 5000.0));
   s.tuning = ffile.stem().string();
   const fs::path sfile = files.sim.empty() ? deploy / "sim" / "sim.yaml" : files.sim;
   s.sim = sim::read_settings(Node::load_file(sfile), relative_to(sfile));

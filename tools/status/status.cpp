@@ -51,6 +51,13 @@ std::string service_of(const std::string& source) {
   return at == std::string::npos ? source : source.substr(0, at);
 }
 
+// What a service up and reporting holds the vehicle for ("restarted,
+// waiting for reset"): the operator's next step, shown under its row.
+void add_holding(ServiceRow& row, const Heard<msg::ServiceStatus>* own, bool fresh) {
+  if (row.verdict != Verdict::Up || own == nullptr || !fresh || own->msg.holding.empty()) return;
+  row.holding = own->msg.holding.str();
+}
+
 // "bridge@local :8765: 2 clients, 14 channels (3 read), sent 5120, dropped 312
 // (chassis/wheel_state 300, chassis/odometry 12; 127.0.0.1:41234 312)".
 std::string bridge_line(const std::string& source, const msg::BridgeStatus& b) {
@@ -138,6 +145,7 @@ ServiceRow judge(const std::string& name, const std::string& host, const Observe
         break;
     }
     if (row.verdict != Verdict::Up && row.verdict != Verdict::Starting) row.up_s = -1;
+    add_holding(row, own, own_fresh);
     return row;
   }
 
@@ -160,6 +168,7 @@ ServiceRow judge(const std::string& name, const std::string& host, const Observe
     row.verdict = Verdict::Down;
     row.state = "stopping";
   }
+  add_holding(row, own, own_fresh);
   return row;
 }
 
@@ -378,6 +387,7 @@ std::string render(const Report& r, bool color) {
         out += format("    identity %s@%s until %s\n", s.name.c_str(), h.name.c_str(),
                       date(s.identity_not_after_ns).c_str());
       }
+      if (!s.holding.empty()) out += format("    %sholds the vehicle: %s%s\n", yellow, s.holding.c_str(), off);
     }
     for (const auto& d : h.diagnostics) out += "  " + d + "\n";
   }

@@ -70,6 +70,7 @@ struct ServiceRow {
   std::string loop;      // "RT 80, p99 41 us, 0 overruns of 12100" for a service with LoopStats
   bool expected = true;  // in the deployment (or no deployment given)
   std::int64_t identity_not_after_ns = -1;  // DDS Security: its identity's end; 0 none; -1 not heard
+  std::string holding;   // what it holds the vehicle for (ServiceStatus.holding), "" nothing
 };
 
 struct HostReport {

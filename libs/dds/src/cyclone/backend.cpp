@@ -376,6 +376,8 @@ class CycloneReader final : public ReaderBackend {
     out.receive_stamp_ns = clock::wall_ns();
     out.writer_guid = writer_guid(reader, si.publication_handle);
     out.writer_identity = participant_->identity_of(out.writer_guid);
+
+    out.writer_key = si.publication_handle;  // the writer's instance handle in this participant
     return out;
   }
 

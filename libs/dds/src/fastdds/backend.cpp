@@ -334,6 +334,14 @@ class FastReader final : public ReaderBackend, public fdds::DataReaderListener {
     std::memcpy(out.writer_guid.data(), g.guidPrefix.value, 12);
     std::memcpy(out.writer_guid.data() + 12, g.entityId.value, 4);
     out.writer_identity = participant_->identity_of(out.writer_guid);
+    // FNV-1a over the writer's GUID (prefix and entity id).
+    std::uint64_t h = 1469598103934665603ULL;
+    auto mix = [&](const auto& bytes) {
+      for (auto b : bytes) h = (h ^ static_cast<std::uint8_t>(b)) * 1099511628211ULL;
+    };
+    mix(g.guidPrefix.value);
+    mix(g.entityId.value);
+    out.writer_key = h;
     return out;
   }
 

@@ -86,6 +86,13 @@ struct SampleInfo {
   // GUID matches no identity there: refuse it then, do not fall back to
   // header.source. Points into the participant: valid while it lives.
   std::string_view writer_identity;
+
+  // Which DDS writer sent it: opaque, the same for every sample of one writer
+  // and different between writers as this reader sees them (a restarted
+  // process is a new writer); 0 unknown. Unlike header.source, which the
+  // writer fills in, the vendor sets it (libs/service's EStopMonitor tells a
+  // release by the writer that engaged from one written under its name).
+  std::uint64_t writer_key = 0;
 };
 
 struct MatchedStatus {
