@@ -36,10 +36,10 @@ const std::vector<Row>& rows() {
        .writes = service_writes({t::motor_commands.name, t::controller_state.name, t::loop_stats.name, t::estop.name}),
        .reads = {t::operator_input.name, t::wheel_targets.name, t::wheel_state.name, t::imu.name, t::estop.name}},
       // The simulated vehicle, in either frontend (DDS motor commands, or
-      // CAN frames from a gateway).
+      // CAN frames from a gateway); operator input for its e-stop's release.
       {.role = "sim",
        .writes = service_writes({t::wheel_state.name, t::true_pose.name, t::imu.name}),
-       .reads = {t::motor_commands.name, t::estop.name}},
+       .reads = {t::motor_commands.name, t::operator_input.name, t::estop.name}},
       {.role = "can_gateway",
        .writes = service_writes({t::wheel_state.name, t::estop.name}),
        .reads = {t::motor_commands.name, t::operator_input.name, t::estop.name}},
@@ -50,7 +50,7 @@ const std::vector<Row>& rows() {
       {.role = "ros_adapter",
        .writes = service_writes({t::operator_input.name, "rt/*"}),
        .reads = {t::odometry.name, t::wheel_state.name, t::diagnostics.name, t::service_status.name, t::estop.name,
-                 "rt/*"}},
+                 t::operator_input.name, "rt/*"}},
       // The Foxglove bridge (services/bridge): a live view of every topic;
       // operator input from a client only where its configuration says
       // client_publish: true.
@@ -69,10 +69,11 @@ const std::vector<Row>& rows() {
        .reads = {t::replay_command.name},
        .writes_recorded_topics = true},
       // chassis-launch: its host's LauncherStatus, and the others' for
-      // their clock offsets.
+      // their clock offsets; a controlled shutdown e-stops the vehicle and
+      // waits for the wheels to rest.
       {.role = "launcher",
-       .writes = {t::launcher_status.name, t::diagnostics.name},
-       .reads = {t::launcher_status.name}},
+       .writes = {t::launcher_status.name, t::diagnostics.name, t::estop.name},
+       .reads = {t::launcher_status.name, t::wheel_state.name}},
       // chassis-experiment follows a simulated run's progress (it is no
       // deployment service: give it an identity with `chassis-security add
       // --role experiment`).
