@@ -89,14 +89,15 @@ int main(int argc, char** argv) {
     }
   };
   std::atomic<int> tick{0};
-  // As an operator would: the deadman held at neutral with a press of
-  // reset for the first second, then the stick forward.
+  // As an operator would (docs/safety.md): a press of reset with the
+  // deadman released (from 2 s, once secured matching is surely done),
+  // letting go, then the deadman held at neutral, then the stick forward.
   try_writer(topics::operator_input, std::function<void(msg::OperatorInput&)>([&](msg::OperatorInput& m) {
-               const int t = tick.load();
-               m.deadman = true;
-               m.mode = msg::DriveMode::Omni;
-               m.reset = t >= 10 && t < 20;
-               m.stick_x = t < 50 ? 0.0 : 1.0;
+               const int t = tick.load();  // 50 Hz
+               m.deadman = t >= 150;
+               m.mode = t >= 150 ? msg::DriveMode::Omni : msg::DriveMode::Idle;
+               m.reset = t >= 100 && t < 125;
+               m.stick_x = t < 175 ? 0.0 : 1.0;
              }));
   try_writer(topics::body_setpoint, std::function<void(msg::BodySetpoint&)>([](msg::BodySetpoint& m) {
                m.enable = true;

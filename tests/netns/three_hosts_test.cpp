@@ -200,14 +200,18 @@ TEST_P(ThreeHostsScenario, VehicleFollowsTheSetpointAndTheLoggerRecordsEveryTopi
   // is held for 2 s: teleop starts once its first reader (the planner, on its
   // own host) has matched, and a reader on another computer and vendor may
   // match it later — each reader takes the press it first sees as the edge.
+  // A second press at 3 s: under DDS Security the wheel targets may reach
+  // fuzzy_pid only after the first, which it then refuses (not fresh yet).
   const std::string scenario = dir_.write(
       "scenario.yaml",
       "name: \"3.1 across three hosts\"\nsteps:\n"
       "  - {at_s: 0, mode: idle, deadman: false, reset: true}\n"
       "  - {at_s: 2, mode: idle, deadman: false}\n"
-      "  - {at_s: 2.5, mode: omni, vx_mps: 0, vy_mps: 0.8, wz_radps: 0}\n"
-      "  - {at_s: 12.5, mode: idle}\n"
-      "end_s: 14.5\n");
+      "  - {at_s: 3, mode: idle, deadman: false, reset: true}\n"
+      "  - {at_s: 4, mode: idle, deadman: false}\n"
+      "  - {at_s: 4.5, mode: omni, vx_mps: 0, vy_mps: 0.8, wz_radps: 0}\n"
+      "  - {at_s: 14.5, mode: idle}\n"
+      "end_s: 16.5\n");
   const std::string teleop = dir_.write(
       "teleop.yaml", "source: scenario\nrate_hz: 50\nscenario:\n  file: " + scenario +
                          "\n  wait_for_reader: true\n  wait_timeout_ms: 30000\n  at_end: exit\n");
