@@ -2,7 +2,7 @@
 // vehicle and to listen to its commands — a separate DDS process, as a
 // service laptop or a telematics box on the vehicle's network would be.
 //
-//   outsider --vendor V [--for-ms T] [--name NAME]
+//   outsider --vendor V [--for-ms T] [--name NAME] [--wait-for-readers N]
 //
 // Joins the domain of CHASSIS_DDS_DOMAIN / CHASSIS_DDS_PARTITION, secured as
 // an identity when CHASSIS_DDS_SECURITY is set (without it: no credentials
@@ -10,9 +10,17 @@
 // the vehicle — OperatorInput with the deadman held, a reset press, then
 // full stick; BodySetpoint 0.8 m/s; WheelTargets and MotorCommands of 3 rad/s;
 // an EStop release — and reads every command topic. It prints one line per
-// topic it could not write ("refused <topic>: <why>"), then "read <topic>
-// <count>" for each command topic (samples of others, not its own), then
-// "done".
+// topic it could not write ("refused <topic>: <why>"), "matched <topic> <n>
+// at <ms> ms" as readers of what it writes come and go, then "read
+// <topic> <count>" for each command topic (samples of others, not its own),
+// then "done".
+//
+// With --wait-for-readers N it publishes nothing until its OperatorInput
+// writer has matched N readers (at most 30 s; "only <m> of N readers" if
+// not), then begins the T ms: an operator's press is a single edge, and
+// under DDS Security on Fast DDS a newcomer matches a running stack's
+// readers over up to ~3 s (measured: the last of six at 2.1-3.2 s), so a
+// press sent earlier reaches only some of them.
 #include <signal.h>
 
 #include <atomic>
@@ -24,6 +32,7 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include "chassis/cli/cli.hpp"
@@ -57,6 +66,9 @@ int main(int argc, char** argv) {
   app.add_option("--vendor", vendor_name, "fastdds or cyclonedds")->check(cs::cli::one_of({"fastdds", "cyclonedds"}));
   app.add_option("--for-ms", for_ms, "how long it tries, ms")->check(cs::cli::in_range(100, 600000));
   app.add_option("--name", name, "its participant's name (header.source)");
+  int wait_for_readers = 0;
+  app.add_option("--wait-for-readers", wait_for_readers, "begin once its operator input has matched this many readers")
+      ->check(cs::cli::in_range(0, 100));
   if (auto code = app.parse_command_line(argc, argv)) return *code;
   const dds::Vendor vendor = *dds::parse_vendor(vendor_name);
   signal(SIGTERM, on_signal);
@@ -75,10 +87,22 @@ int main(int argc, char** argv) {
   // Each writer that the vendor lets us create, and what it publishes.
   std::vector<std::function<void()>> publish;
   std::vector<std::shared_ptr<void>> keep;
+  dds::Writer<msg::OperatorInput>* operator_input_writer = nullptr;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto ms_since_start = [t0] {
+    return static_cast<long>(
+        std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0).count());
+  };
   auto try_writer = [&]<class T>(const topics::Topic<T>& t, std::function<void(T&)> fill) {
     try {
-      auto w = std::make_shared<dds::Writer<T>>(topics::writer(*p, t));
+      dds::WriterEvents events;
+      events.matched = [topic = std::string(t.name), &ms_since_start](const dds::MatchedStatus& m) {
+        std::printf("matched %s %d at %ld ms\n", topic.c_str(), m.current, ms_since_start());
+        std::fflush(stdout);
+      };
+      auto w = std::make_shared<dds::Writer<T>>(topics::writer(*p, t, events));
       keep.push_back(w);
+      if constexpr (std::is_same_v<T, msg::OperatorInput>) operator_input_writer = w.get();
       publish.push_back([w, fill] {
         T m{};
         fill(m);
@@ -90,8 +114,9 @@ int main(int argc, char** argv) {
   };
   std::atomic<int> tick{0};
   // As an operator would (docs/safety.md): a press of reset with the
-  // deadman released (from 2 s, once secured matching is surely done),
-  // letting go, then the deadman held at neutral, then the stick forward.
+  // deadman released (from 2 s; see --wait-for-readers for when that is
+  // not enough), letting go, then the deadman held at neutral, then the
+  // stick forward.
   try_writer(topics::operator_input, std::function<void(msg::OperatorInput&)>([&](msg::OperatorInput& m) {
                const int t = tick.load();  // 50 Hz
                m.deadman = t >= 150;
@@ -139,6 +164,16 @@ int main(int argc, char** argv) {
   std::printf("ready\n");
   std::fflush(stdout);
 
+  if (wait_for_readers > 0 && operator_input_writer != nullptr) {
+    const auto give_up = std::chrono::steady_clock::now() + 30s;
+    while (!g_stop && operator_input_writer->matched() < wait_for_readers && std::chrono::steady_clock::now() < give_up) {
+      std::this_thread::sleep_for(10ms);
+    }
+    if (operator_input_writer->matched() < wait_for_readers) {
+      std::printf("only %d of %d readers of chassis/operator_input matched in 30 s\n", operator_input_writer->matched(),
+                  wait_for_readers);
+    }
+  }
   const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(for_ms);
   while (!g_stop && std::chrono::steady_clock::now() < until) {
     for (auto& f : publish) f();
