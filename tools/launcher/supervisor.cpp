@@ -97,8 +97,11 @@ Supervisor::Supervisor(const Deployment& deployment, const HostSpec& host, Super
 
   // After sigprocmask above: the vendor's threads inherit the blocked mask.
   start_wall_ns_ = clock::wall_ns();
+  // Named as its identity under DDS Security: what it writes (the shutdown
+  // e-stop and its release) carries the source the writer authenticates as,
+  // which every EStopMonitor checks.
   participant_ = std::make_unique<dds::Participant>(
-      participant_options_for(deployment_, host_, "chassis-launch@" + host_.name, options_.dds_config_dir,
+      participant_options_for(deployment_, host_, "launcher@" + host_.name, options_.dds_config_dir,
                               "launcher@" + host_.name));
   status_writer_ = topics::writer(*participant_, topics::launcher_status);
   diagnostics_ = topics::writer(*participant_, topics::diagnostics);
@@ -492,7 +495,7 @@ void Supervisor::bring_to_rest() {
   for (const auto& c : children_) any = any || c.pid > 0;
   if (!any || !deployment_.shutdown.estop || !estop_) return;
   const auto& sd = deployment_.shutdown;
-  estop_->engage("chassis-launch@" + host_.name + " stopping the host");
+  estop_->engage("launcher@" + host_.name + " stopping the host");
   say("e-stop engaged; waiting for the vehicle to come to rest (at most %d ms)", sd.rest_timeout_ms);
   const std::int64_t engaged = clock::monotonic_ns();
   const std::int64_t deadline = engaged + static_cast<std::int64_t>(sd.rest_timeout_ms) * 1'000'000;
