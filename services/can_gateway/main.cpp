@@ -68,7 +68,7 @@ int main(int argc, char** argv) {
       limits = cs::service::InputLimits::from_vehicle(
           cs::service::load_vehicle(cs::config::Node::load_file(config.vehicle_file)));
     }
-    cs::service::ResetButton reset_button(cs::service::Operators::from_environment());
+    cs::service::ResetButton reset_button(cs::service::Operators::from_environment(s.participant().secure()));
     s.finish_config();
     cs::log::info("%s", cs::can_gateway::bus_load(config).describe(4).c_str());
 

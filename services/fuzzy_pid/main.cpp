@@ -202,7 +202,7 @@ int main(int argc, char** argv) {
     // Every input is checked at the door (libs/service validate.hpp), with
     // the vehicle's ranges; who may reset is the deployment's (authority.hpp).
     const auto limits = cs::service::InputLimits::from_vehicle(vehicle);
-    cs::service::ResetButton reset_button(cs::service::Operators::from_environment());
+    cs::service::ResetButton reset_button(cs::service::Operators::from_environment(s.participant().secure()));
 
     cc.period_s = 1.0 / lc.rate_hz;
     cs::fuzzy_pid::Controller controller(cc, cs::kinematics::Kinematics(vehicle.geometry));

@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
       config.vehicle_limits = cs::service::InputLimits::from_vehicle(
           cs::service::load_vehicle(cs::config::Node::load_file(s.resolve_path(*v))));
     }
-    const auto operators = cs::service::Operators::from_environment();
+    const auto operators = cs::service::Operators::from_environment(s.participant().secure());
     s.finish_config();
     const auto period_ns = static_cast<std::int64_t>(1e9 / config.rate_hz);
     cs::log::info("%zu paths; input timeout %.0f ms, deadman %s; %.0f Hz; operators: %s", paths.size(),

@@ -168,12 +168,40 @@ TEST(Operators, NamesByServiceOrByServiceAtHost) {
 
 TEST(Operators, FromTheEnvironmentDefaultingToTeleop) {
   unsetenv("CHASSIS_OPERATORS");
-  EXPECT_EQ(Operators::from_environment().describe(), "teleop");
+  EXPECT_EQ(Operators::from_environment(false).describe(), "teleop");
   setenv("CHASSIS_OPERATORS", "teleop@console, bridge@tablet", 1);
-  EXPECT_EQ(Operators::from_environment().describe(), "teleop@console, bridge@tablet");
+  EXPECT_EQ(Operators::from_environment(false).describe(), "teleop@console, bridge@tablet");
   setenv("CHASSIS_OPERATORS", "teleop,,x y", 1);
-  EXPECT_THROW(Operators::from_environment(), std::invalid_argument);
+  EXPECT_THROW(Operators::from_environment(false), std::invalid_argument);
   unsetenv("CHASSIS_OPERATORS");
+}
+
+TEST(Operators, UnderSecurityOnlyTheAuthenticatedIdentityCounts) {
+  msg::MessageHeader teleop{};
+  teleop.source = "teleop@local";
+  const dds::SampleInfo anonymous;  // no identity: security off, or a GUID prefix of no peer
+  std::string why;
+  EXPECT_TRUE(Operators({"teleop"}).admits(teleop, anonymous)) << "unsecured: header.source decides";
+  const Operators ops({"teleop"}, true);
+  EXPECT_FALSE(ops.admits(teleop, anonymous, &why)) << "secured: no identity, no operator";
+  EXPECT_NE(why.find("no authenticated identity"), std::string::npos) << why;
+  dds::SampleInfo info;
+  info.writer_identity = "teleop@local";
+  EXPECT_TRUE(ops.admits(teleop, info));
+  info.writer_identity = "planner@local";  // a permitted writer of operator input using teleop's name
+  EXPECT_FALSE(ops.admits(teleop, info, &why));
+  EXPECT_NE(why.find("authenticated as 'planner@local'"), std::string::npos) << why;
+  msg::MessageHeader planner{};
+  planner.source = "planner@local";
+  EXPECT_FALSE(ops.admits(planner, info, &why)) << "honest, but no operator";
+  unsetenv("CHASSIS_OPERATORS");
+  EXPECT_TRUE(Operators::from_environment(true).secured());
+  EXPECT_FALSE(Operators::from_environment(true).admits(teleop, anonymous));
+  ResetButton b(Operators({"teleop"}, true));
+  EXPECT_EQ(b.on_input(input_from("teleop@local", true), anonymous, &why), ResetButton::Edge::Refused);
+  info.writer_identity = "teleop@local";
+  EXPECT_EQ(b.on_input(input_from("teleop@local", false), info), ResetButton::Edge::None);
+  EXPECT_EQ(b.on_input(input_from("teleop@local", true), info), ResetButton::Edge::Reset);
 }
 
 TEST(ResetButton, OneEdgePerPressPerWriterAndOnlyFromOperators) {

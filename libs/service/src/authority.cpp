@@ -33,7 +33,7 @@ bool valid_entry(std::string_view e) {
 
 }  // namespace
 
-Operators::Operators(std::vector<std::string> entries) : entries_(std::move(entries)) {
+Operators::Operators(std::vector<std::string> entries, bool secured) : entries_(std::move(entries)), secured_(secured) {
   for (const auto& e : entries_) {
     if (!valid_entry(e)) {
       throw std::invalid_argument("operator '" + e + "': expected <service>@<host> or <service> (letters, digits, _ - .)");
@@ -41,7 +41,7 @@ Operators::Operators(std::vector<std::string> entries) : entries_(std::move(entr
   }
 }
 
-Operators Operators::from_environment() {
+Operators Operators::from_environment(bool secured) {
   const char* v = std::getenv("CHASSIS_OPERATORS");
   std::vector<std::string> entries;
   if (v != nullptr) {
@@ -58,7 +58,7 @@ Operators Operators::from_environment() {
   }
   if (entries.empty()) entries.emplace_back("teleop");
   try {
-    return Operators(std::move(entries));
+    return Operators(std::move(entries), secured);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("CHASSIS_OPERATORS: ") + e.what());
   }
@@ -87,6 +87,13 @@ bool Operators::admits(const msg::MessageHeader& header, const dds::SampleInfo& 
     }
     return true;
   }
+  if (secured_) {
+    if (why != nullptr) {
+      *why = "writer claiming to be '" + source +
+             "' has no authenticated identity (no peer of the deployment's keystore) under DDS Security";
+    }
+    return false;
+  }
   if (!names(source)) {
     if (why != nullptr) *why = "'" + source + "' is not an operator (" + describe() + ")";
     return false;
@@ -108,7 +115,8 @@ ResetButton::Edge ResetButton::on_input(const msg::OperatorInput& in, const dds:
     // Many writers, most of them no operator's: forget theirs.
     std::erase_if(held_, [&](const auto& kv) { return !operators_.names(kv.first); });
   }
-  bool& held = held_[in.header.source.str()];
+  const std::string identity = identity_of(info);
+  bool& held = held_[identity.empty() ? in.header.source.str() : identity];
   const bool rising = in.reset && !held;
   held = in.reset;
   if (!rising) return Edge::None;

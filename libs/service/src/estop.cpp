@@ -4,6 +4,17 @@
 #include "chassis/service/topics.hpp"
 
 namespace chassis::service {
+namespace {
+
+// Who may reset: under DDS Security, only writers with an authenticated
+// identity, whoever chose the operators.
+Operators operators_for(const dds::Participant& p, std::optional<Operators> given) {
+  Operators o = given ? std::move(*given) : Operators::from_environment(p.secure());
+  if (p.secure() && !o.secured()) o = Operators(o.entries(), true);
+  return o;
+}
+
+}  // namespace
 
 EStopMonitor::EStopMonitor(const dds::Participant& p, std::function<void(bool, const std::string&)> on_change,
                            std::string ignore_source, std::function<void(const std::string&)> on_refused,
@@ -11,7 +22,8 @@ EStopMonitor::EStopMonitor(const dds::Participant& p, std::function<void(bool, c
     : on_change_(std::move(on_change)),
       ignore_source_(std::move(ignore_source)),
       on_refused_(std::move(on_refused)),
-      reset_(operators ? std::move(*operators) : Operators::from_environment()),
+      secured_(p.secure()),
+      reset_(operators_for(p, std::move(operators))),
       reader_(topics::reader(p, topics::estop,
                              [this](const msg::EStop& e, const dds::SampleInfo& i) { on_sample(e, i); })),
       resets_(topics::reader(p, topics::operator_input,
@@ -39,6 +51,10 @@ void EStopMonitor::on_sample(const msg::EStop& e, const dds::SampleInfo& info) {
       if (!identity.empty() && identity != source) {
         refused.push_back("e-stop release under the name '" + source + "' from a writer authenticated as '" +
                           identity + "': refused, the e-stop holds");
+      } else if (identity.empty() && secured_) {
+        refused.push_back("e-stop release under the name '" + source +
+                          "' from a writer with no authenticated identity (no peer of the deployment's keystore) "
+                          "under DDS Security: refused, the e-stop holds");
       } else if (same_writer || last_reset_ns_ > l.engaged_ns) {
         l.latest = e;
         l.pending_ns = 0;

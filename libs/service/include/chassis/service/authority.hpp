@@ -8,7 +8,9 @@
 // security is on (dds::SampleInfo::writer_identity), else by the source id in
 // its header — which any participant can claim, so without security this
 // guards against mistakes (a second console, a test tool, a bridge nobody
-// named), not against a participant that lies.
+// named), not against a participant that lies. Under security a sample
+// without an authenticated identity (a GUID prefix that is no peer of the
+// deployment's keystore) is refused: header.source is never trusted then.
 #pragma once
 
 #include <map>
@@ -25,22 +27,29 @@ namespace chassis::service {
 class Operators {
  public:
   // Entries are "<service>@<host>" or a bare "<service>" (at any host).
-  explicit Operators(std::vector<std::string> entries);
+  // `secured`: the participant that hears the samples runs DDS Security
+  // (dds::Participant::secure()), so every sample must carry its writer's
+  // authenticated identity.
+  explicit Operators(std::vector<std::string> entries, bool secured = false);
   // CHASSIS_OPERATORS, comma-separated entries; unset or empty: "teleop".
+  // `secured` as above: pass the listening participant's secure().
   // Throws std::invalid_argument for an entry that is not a name.
-  static Operators from_environment();
+  static Operators from_environment(bool secured);
 
   // Whether the sample's writer is an operator. With an authenticated
   // identity on the sample it must be an operator's and equal header.source;
-  // without one, header.source must be. `why` (if given) says why not.
+  // without one: refused when secured, else header.source must be an
+  // operator's. `why` (if given) says why not.
   [[nodiscard]] bool admits(const msg::MessageHeader& header, const dds::SampleInfo& info,
                             std::string* why = nullptr) const;
   [[nodiscard]] bool names(std::string_view source) const;
   [[nodiscard]] const std::vector<std::string>& entries() const { return entries_; }
   [[nodiscard]] std::string describe() const;  // "teleop, bridge@tablet"
+  [[nodiscard]] bool secured() const { return secured_; }
 
  private:
   std::vector<std::string> entries_;
+  bool secured_ = false;
 };
 
 // The authenticated identity of a sample's writer, "" when DDS gives none
@@ -60,7 +69,7 @@ class ResetButton {
  private:
   Operators operators_;
   std::mutex mutex_;
-  std::map<std::string, bool> held_;  // by header.source
+  std::map<std::string, bool> held_;  // by writer: its authenticated identity, else header.source
 };
 
 }  // namespace chassis::service

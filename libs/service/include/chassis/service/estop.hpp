@@ -32,7 +32,9 @@ class EStopMonitor {
   // name) do not count: a process that latches its own e-stop until a reset
   // watches only the others'. `on_refused` (listener thread) hears of every
   // release that is not applied, with why. `operators` are who may reset
-  // (authority.hpp; default: Operators::from_environment()).
+  // (authority.hpp; default: Operators::from_environment()). Under DDS
+  // Security (p.secure()) a release or a reset from a writer without an
+  // authenticated identity is refused, whatever `operators` say.
   explicit EStopMonitor(const dds::Participant& p, std::function<void(bool engaged, const std::string& why)> on_change = {},
                         std::string ignore_source = {}, std::function<void(const std::string& message)> on_refused = {},
                         std::optional<Operators> operators = std::nullopt);
@@ -66,6 +68,7 @@ class EStopMonitor {
   mutable std::mutex mutex_;
   std::map<std::string, Latch> latest_;  // by header.source
   std::int64_t last_reset_ns_ = 0;       // CLOCK_MONOTONIC of the operator's last reset, 0 none
+  bool secured_ = false;                 // the participant runs DDS Security: releases need an identity
   ResetButton reset_;
   std::atomic<bool> engaged_{false};
   dds::Reader<msg::EStop> reader_;
