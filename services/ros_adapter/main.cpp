@@ -39,11 +39,16 @@ class RateLimit {
   std::int64_t last_ns_ = 0;
 };
 
-// The ROS participant: no partition (ROS uses none), ROS's domain.
+// The ROS participant: no partition (ROS uses none), ROS's domain, and no
+// DDS Security even when the stack's participant runs it: ROS 2 nodes
+// without SROS2 identities of this keystore could not authenticate, so a
+// secured ROS side would hear nobody. The adapter's identity stays on its
+// stack side, where the narrow door is (docs/security.md, "The ROS 2 adapter").
 cs::dds::ParticipantOptions ros_participant_options(const cs::service::Service& s, const ra::Config& c,
                                                      const cs::dds::Participant& stack) {
   cs::dds::ParticipantOptions o = stack.options();
   o.partition.clear();
+  o.security.reset();
   if (c.ros_domain) {
     o.domain_id = *c.ros_domain;
   } else if (const char* env = std::getenv("ROS_DOMAIN_ID"); env != nullptr && *env != '\0') {
@@ -68,9 +73,15 @@ int main(int argc, char** argv) {
     s.finish_config();
     auto& stack = s.participant();
     cs::dds::Participant ros(ros_participant_options(s, c, stack));
-    cs::log::info("ROS side: domain %u, vendor %s%s", ros.options().domain_id,
+    cs::log::info("ROS side: domain %u, vendor %s%s%s", ros.options().domain_id,
                   std::string(cs::dds::to_string(ros.vendor())).c_str(),
-                  c.ros_namespace.empty() ? "" : (", namespace " + c.ros_namespace).c_str());
+                  c.ros_namespace.empty() ? "" : (", namespace " + c.ros_namespace).c_str(),
+                  stack.secure() ? ", without DDS Security (the stack side is secured)" : "");
+    if (stack.secure() && ros.options().domain_id == stack.options().domain_id) {
+      cs::log::warn("the ROS side shares the secured stack's domain %u: give it a domain of its own (ros_domain or "
+                    "ROS_DOMAIN_ID) so that unsecured ROS traffic stays off the vehicle's domain",
+                    ros.options().domain_id);
+    }
 
     // ---- in: the operator -------------------------------------------------
     std::mutex input_mutex;  // the OperatorInput writer and the Joy state
