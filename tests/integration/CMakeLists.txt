@@ -105,7 +105,7 @@ set_target_properties(outsider PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BI
 chassis_test(secured_stack_test SOURCES secured_stack_test.cpp LIBS chassis::dds chassis::service chassis::test_support
              LABELS integration TIMEOUT 600 RUN_SERIAL)
 add_dependencies(secured_stack_test chassis-security chassis-launch chassis-experiment outsider bridge sim distributor
-                 fuzzy_pid planner teleop logger)
+                 fuzzy_pid planner teleop logger ros_adapter)
 chassis_test(endpoint_table_test SOURCES endpoint_table_test.cpp LIBS chassis::dds chassis::service chassis::test_support
              LABELS integration RUN_SERIAL)
 add_dependencies(endpoint_table_test chassis-launch chassis-status bridge sim distributor fuzzy_pid planner teleop ros_adapter logger)

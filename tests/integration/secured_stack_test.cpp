@@ -2,7 +2,8 @@
 // with its own identity (chassis-launch --keystore): a participant without
 // an identity neither moves the vehicle nor reads its commands; an identity
 // may do only what its permissions say; §3.1 drives as before, recorded
-// under security; a recording replays under security.
+// under security; a recording replays under security; the ROS 2 adapter
+// keeps its ROS side unsecured.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -82,13 +83,15 @@ class SecuredStack : public ::testing::TestWithParam<const char*> {
     ASSERT_GE(commands_seen_.load(), 10) << "fuzzy_pid's commands do not reach a permitted reader";
   }
 
-  // Runs the outsider; its output.
-  std::string outsider(const std::map<std::string, std::string>& extra, const std::string& name, int for_ms) {
+  // Runs the outsider; its output. `readers`: --wait-for-readers.
+  std::string outsider(const std::map<std::string, std::string>& extra, const std::string& name, int for_ms,
+                       int readers = 0) {
     auto e = env();
     for (const auto& [k, v] : extra) e[k] = v;
-    Process p({testing::test_bin("outsider"), "--vendor", GetParam(), "--for-ms", std::to_string(for_ms), "--name", name},
+    Process p({testing::test_bin("outsider"), "--vendor", GetParam(), "--for-ms", std::to_string(for_ms), "--name", name,
+               "--wait-for-readers", std::to_string(readers)},
               e);
-    EXPECT_EQ(p.wait(std::chrono::milliseconds(for_ms) + 30s), 0) << p.output();
+    EXPECT_EQ(p.wait(std::chrono::milliseconds(for_ms) + 60s), 0) << p.output();
     return p.output();
   }
 
@@ -137,7 +140,14 @@ TEST_P(SecuredStack, AnOutsiderWithoutIdentityNeitherMovesTheVehicleNorReadsItsC
 // input it may send drives the vehicle.
 TEST_P(SecuredStack, AnIdentityDoesOnlyWhatItsPermissionsAllow) {
   start();
-  const std::string out = outsider(ks_->env("teleop@local"), "teleop@local", 6000);
+  // Its press of reset must reach every reader of operator input: the
+  // planner's and fuzzy_pid's (input and reset button, e-stop monitor each),
+  // sim's e-stop monitor and the recorder's. Under security Fast DDS matches
+  // a newcomer with them over up to ~3 s, so a press sent at 2 s reached
+  // none of fuzzy_pid's and the planner's in some runs and the vehicle
+  // never moved (docs/security.md, "How long a newcomer takes to match").
+  const std::string out = outsider(ks_->env("teleop@local"), "teleop@local", 6000, 6);
+  EXPECT_EQ(out.find("only "), std::string::npos) << out;
   ASSERT_NE(out.find("done"), std::string::npos) << out;
   for (const char* t : {"chassis/body_setpoint", "chassis/wheel_targets", "chassis/motor_commands", "chassis/estop"}) {
     EXPECT_NE(out.find(std::string("refused ") + t + ":"), std::string::npos) << t << "\n" << out;
@@ -225,6 +235,114 @@ TEST(SecuredLogger, RecordsAndReplaysUnderSecurity) {
   std::lock_guard l(m);
   EXPECT_GT(from_replayer, 50) << replay.output();
   EXPECT_EQ(from_others, 0);
+}
+
+// The ROS 2 adapter under security (services/ros_adapter/README.md): its
+// stack side runs as ros_adapter@local, its ROS side without DDS Security,
+// so a plain ROS participant with no identity at all reaches it, and what it
+// sends crosses into the secured stack as the adapter's operator input.
+TEST(SecuredRosAdapter, ItsRosSideIsUnsecuredAndItsStackSideItsIdentity) {
+  Keystore ks(testing::source_path("deploy/ros.yaml"));
+  ks.add("observer@local", {}, {"chassis/operator_input"});
+  const auto iso = testing::isolate_dds();
+  constexpr std::uint32_t kRosDomain = 223;  // RosAdapterWire uses 221 and 222, isolate_dds 1..200
+  testing::TempDir dir;
+  const std::string config = dir.write("ros_adapter.yaml", "ros_domain: " + std::to_string(kRosDomain) + "\n");
+  auto env = ks.env("ros_adapter@local", iso.env());
+  env["CHASSIS_DDS"] = "cyclonedds";
+  env["CHASSIS_HOST"] = "local";  // its name, ros_adapter@local, as chassis-launch would give it
+  Process adapter({testing::bin("ros_adapter"), "--config", config}, env);
+  ASSERT_TRUE(adapter.wait_for_output(" ready", 30s)) << adapter.output();
+  EXPECT_NE(adapter.output().find("without DDS Security"), std::string::npos) << adapter.output();
+
+  dds::ParticipantOptions so;
+  so.domain_id = iso.domain;
+  so.partition = iso.partition;
+  so.name = "observer@local";
+  so.security = dds::SecurityFiles::in_directory(ks.identity("observer@local"));
+  dds::Participant observer(so);
+  std::mutex m;
+  int driving = 0, other = 0;
+  auto inputs = topics::reader(observer, topics::operator_input, [&](const msg::OperatorInput& in, const dds::SampleInfo& i) {
+    std::lock_guard l(m);
+    const bool ours = i.writer_identity == "ros_adapter@local" && in.header.source.str() == "ros_adapter@local";
+    (ours && in.deadman && in.vx_mps > 0.1 ? driving : other) += 1;
+  });
+
+  // A ROS node: no identity, no partition, ROS's name and default QoS.
+  dds::ParticipantOptions ro;
+  ro.domain_id = kRosDomain;
+  ro.name = "ros_node";
+  dds::Participant ros(ro);
+  ASSERT_FALSE(ros.secure());
+  dds::Writer<msg::geometry_msgs::msg::Twist> cmd_vel(
+      ros, "rt/cmd_vel", {dds::Reliability::Reliable, dds::Durability::Volatile, 10, {}, {}});
+  msg::geometry_msgs::msg::Twist t{};
+  t.linear.x = 0.3;
+  for (int i = 0; i < 400; ++i) {  // 20 s at most
+    cmd_vel.write(t);
+    std::this_thread::sleep_for(50ms);
+    std::lock_guard l(m);
+    if (driving >= 20) break;
+  }
+  std::lock_guard l(m);
+  EXPECT_GE(driving, 20) << "the ROS node's cmd_vel did not reach the secured stack as ros_adapter@local (other "
+                            "samples: " << other << ")\n" << adapter.output();
+}
+
+// The Foxglove bridge under security runs as its own identity, whose
+// permissions let it publish operator input only where its configuration
+// lets clients publish, and no other command topic in any case.
+TEST(SecuredBridge, RunsAsItsOwnIdentityThatMayPublishOperatorInputOnly) {
+  testing::TempDir dir;
+  const std::string driving = dir.write("bridge.yaml", "address: 127.0.0.1\nport: 0\nclient_publish: true\n");
+  const std::string view = dir.write("view.yaml", "address: 127.0.0.1\nport: 0\n");
+  const std::string deployment = dir.write(
+      "panel.yaml", "name: panel\nhosts:\n  local:\n    address: 127.0.0.1\nservices:\n  bridge:\n    host: local\n"
+                    "    config: " + driving + "\n  view:\n    host: local\n    executable: bridge\n    config: " + view + "\n");
+  Keystore ks(deployment);
+  ks.add("observer@local", {}, {"chassis/health/bridge"});
+  const auto iso = testing::isolate_dds();
+  auto env = [&](const std::string& id) {
+    auto e = ks.env(id, iso.env());
+    e["CHASSIS_DDS"] = "cyclonedds";
+    e["CHASSIS_HOST"] = "local";
+    return e;
+  };
+
+  // The bridge process itself: secured as bridge@local, its status read as such.
+  dds::ParticipantOptions so;
+  so.domain_id = iso.domain;
+  so.partition = iso.partition;
+  so.name = "observer@local";
+  so.security = dds::SecurityFiles::in_directory(ks.identity("observer@local"));
+  dds::Participant observer(so);
+  std::atomic<int> from_bridge{0};
+  auto status = topics::reader(observer, topics::bridge_status, [&](const msg::BridgeStatus& b, const dds::SampleInfo& i) {
+    if (i.writer_identity == "bridge@local" && b.header.source.str() == "bridge@local") ++from_bridge;
+  });
+  Process bridge({testing::bin("bridge"), "--config", driving}, env("bridge@local"));
+  ASSERT_TRUE(bridge.wait_for_output("bridge port ", 30s)) << bridge.output();
+  EXPECT_NE(bridge.output().find("DDS Security as bridge@local"), std::string::npos) << bridge.output();
+  for (int i = 0; i < 100 && from_bridge < 2; ++i) std::this_thread::sleep_for(100ms);
+  EXPECT_GE(from_bridge.load(), 2) << "no BridgeStatus authenticated as bridge@local\n" << bridge.output();
+
+  // What each identity may create, as the vendor enforces it.
+  auto attempt = [&](const std::string& id) {
+    Process p({testing::test_bin("outsider"), "--vendor", "cyclonedds", "--for-ms", "200", "--name", id}, env(id));
+    EXPECT_EQ(p.wait(60s), 0) << p.output();
+    return p.output();
+  };
+  const std::string publishing = attempt("bridge@local");
+  EXPECT_EQ(publishing.find("refused chassis/operator_input:"), std::string::npos) << publishing;
+  const std::string viewing = attempt("view@local");
+  EXPECT_NE(viewing.find("refused chassis/operator_input:"), std::string::npos) << viewing;
+  for (const auto* out : {&publishing, &viewing}) {
+    for (const char* t : {"chassis/body_setpoint", "chassis/wheel_targets", "chassis/motor_commands", "chassis/estop"}) {
+      EXPECT_NE(out->find(std::string("refused ") + t + ":"), std::string::npos) << t << "\n" << *out;
+    }
+    EXPECT_EQ(out->find("refused reading"), std::string::npos) << "the bridge reads every topic\n" << *out;
+  }
 }
 
 }  // namespace
