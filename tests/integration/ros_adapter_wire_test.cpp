@@ -60,7 +60,10 @@ TEST_P(RosAdapterWire, ARosUserDrivesAndSeesTheVehicle) {
   // two parameters may run at once (tests use 1..200 otherwise).
   const std::uint32_t ros_domain = vendor == "fastdds" ? 221 : 222;
   testing::TempDir dir;
-  const std::string adapter_config = dir.write("ros_adapter.yaml", "ros_domain: " + std::to_string(ros_domain) + "\n");
+  // The vehicle file: its ranges are the adapter's door (absurd velocities refused there, never published).
+  const std::string adapter_config =
+      dir.write("ros_adapter.yaml", "ros_domain: " + std::to_string(ros_domain) + "\nvehicle: " +
+                                        testing::source_path("deploy/vehicles/table1.yaml") + "\n");
   const std::string recording = dir.path() + "/ros.mcap";
 
   auto stack_env = iso.env();
@@ -116,10 +119,14 @@ TEST_P(RosAdapterWire, ARosUserDrivesAndSeesTheVehicle) {
     reset_held = in.reset;
   });
 
-  Process wire({node, js + "/ros_wire.mjs", "--probe", testing::test_bin("ros_probe")}, ros_env);
+  // Two readers of /cmd_vel and /reset on the ROS side: the adapter's and the recorder's.
+  Process wire({node, js + "/ros_wire.mjs", "--probe", testing::test_bin("ros_probe"), "--readers", "2"}, ros_env);
   const int rc = wire.wait(120s);
   std::printf("%s", wire.output().c_str());
   EXPECT_EQ(rc, 0) << wire.output() << "\nadapter:\n" << procs_[4]->output();
+  if (rc != 0) {  // the stack's side of a failure: latches, stops, late periods
+    for (int i = 0; i < 4; ++i) std::printf("---- %s\n%s", procs_[i]->command().c_str(), procs_[i]->output().c_str());
+  }
   EXPECT_NE(wire.output().find("ros wire: every check passed"), std::string::npos);
   {
     std::lock_guard l(m);
