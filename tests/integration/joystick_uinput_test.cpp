@@ -157,9 +157,22 @@ TEST(JoystickUinput, AVirtualPadThroughLibevdevDrivesStopsWhenUnpluggedAndReconn
     EXPECT_FALSE(in.deadman) << "LB was held when the pad appeared";
     EXPECT_EQ(bus.setpoints().back().msg.vx_mps, 0.0);
   }
+  // LB released and pressed again arms the deadman, but the stick never left
+  // full forward: an operator back after a timeout is held at rest until it
+  // has been seen at neutral (the planner's rule, docs/safety.md).
   pad->set(EV_KEY, BTN_TL, 0);
   std::this_thread::sleep_for(100ms);
   pad->set(EV_KEY, BTN_TL, 1);
+  ASSERT_TRUE(OperatorBus::until([&] { return !bus.inputs().empty() && bus.inputs().back().msg.deadman; }, 5s));
+  std::this_thread::sleep_for(500ms);
+  EXPECT_EQ(bus.setpoints().back().msg.vx_mps, 0.0) << "resumed without being seen at neutral";
+  EXPECT_TRUE(bus.has_diagnostic("operator_input.returned"));
+  // Stick centred and LB let go once: then LB and the stick drive again.
+  pad->set(EV_KEY, BTN_TL, 0);
+  pad->set(EV_ABS, ABS_Y, 0);
+  std::this_thread::sleep_for(200ms);
+  pad->set(EV_KEY, BTN_TL, 1);
+  pad->set(EV_ABS, ABS_Y, -32768);
   ASSERT_TRUE(OperatorBus::until([&] { return bus.setpoints().back().msg.vx_mps == 0.5; }, 10s));
   EXPECT_TRUE(bus.inputs().back().msg.deadman);
 
