@@ -35,6 +35,11 @@ target_compile_definitions(can_gateway_bench PRIVATE CHASSIS_SOURCE_DIR="${PROJE
 chassis_executable(can_latency SOURCES can_latency.cpp LIBS chassis_can_gateway chassis::canopen_sim chassis::dds chassis::service chassis::core)
 target_compile_definitions(can_latency PRIVATE CHASSIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# Launch until the simulated vehicle drives, unsecured and under DDS
+# Security, in one run; see docs/benchmarks.md.
+chassis_executable(launch_to_drive SOURCES launch_to_drive.cpp LIBS chassis::cli chassis::dds chassis::service chassis::core chassis::test_support)
+add_dependencies(launch_to_drive chassis-launch chassis-security sim distributor fuzzy_pid planner teleop logger)
+
 # The MCAP reader (open, read, scan, chunk check, recover) through its public API; see docs/benchmarks.md.
 chassis_executable(mcap_bench SOURCES mcap_bench.cpp LIBS chassis::mcap benchmark::benchmark)
 # The Foxglove bridge's forwarding rate and added latency beside a counting

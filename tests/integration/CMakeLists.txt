@@ -92,6 +92,25 @@ add_dependencies(config_docs_test sim distributor fuzzy_pid planner teleop logge
 # The topic catalog (libs/service) against writers in this process.
 chassis_test(topic_catalog_test SOURCES topic_catalog_test.cpp LIBS chassis::service chassis::dds chassis::test_support LABELS integration)
 
+# DDS Security: the files (security_files_test), and secured traffic between
+# processes of every vendor pairing (security_test). Keystores are made at
+# run time by chassis-security.
+chassis_test(security_files_test SOURCES security_files_test.cpp LIBS chassis::dds chassis::service chassis::test_support
+             LABELS integration)
+add_dependencies(security_files_test chassis-security bridge sim distributor fuzzy_pid planner teleop logger)
+chassis_test(security_test SOURCES security_test.cpp LIBS chassis::dds chassis::test_support LABELS integration)
+add_dependencies(security_test chassis-security dds_probe sim distributor fuzzy_pid planner teleop logger)
+add_executable(outsider outsider.cpp)
+target_link_libraries(outsider PRIVATE chassis::options chassis::cli chassis::core chassis::dds chassis::service)
+set_target_properties(outsider PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/tests")
+chassis_test(secured_stack_test SOURCES secured_stack_test.cpp LIBS chassis::dds chassis::service chassis::test_support
+             LABELS integration TIMEOUT 600 RUN_SERIAL)
+add_dependencies(secured_stack_test chassis-security chassis-launch chassis-experiment outsider bridge sim distributor
+                 fuzzy_pid planner teleop logger ros_adapter)
+chassis_test(endpoint_table_test SOURCES endpoint_table_test.cpp LIBS chassis::dds chassis::service chassis::test_support
+             LABELS integration RUN_SERIAL)
+add_dependencies(endpoint_table_test chassis-launch chassis-status bridge sim distributor fuzzy_pid planner teleop ros_adapter logger)
+
 # The Foxglove bridge on a live sim stack with real clients (Node.js: Foxglove's
 # protocol client and decoders; Chromium for the status page). Its tests share
 # one stack and run in order in one process, so it is one ctest test rather

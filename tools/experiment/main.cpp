@@ -20,6 +20,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <stdexcept>
 #include <thread>
 
 #include "analysis.hpp"
@@ -87,6 +88,7 @@ struct Options {
   std::vector<std::string> tunings{"fuzzy", "fixed"};
   fs::path out;
   fs::path deployment = fs::path(CHASSIS_DEPLOY_DIR) / "sim.yaml";
+  fs::path keystore;  // empty: no DDS Security
   bool strict = false;
   bool analyze_only = false;
   // SERVICE=FILE: that service's configuration instead of the deployment's
@@ -124,6 +126,23 @@ fs::path write_teleop_config(const fs::path& dir, const fs::path& scenario) {
   return file;
 }
 
+// The keystore's experiment@<host> identity directory.
+fs::path experiment_identity(const fs::path& keystore) {
+  std::vector<fs::path> found;
+  for (const auto& host : fs::directory_iterator(keystore)) {
+    if (!host.is_directory()) continue;
+    for (const auto& id : fs::directory_iterator(host.path())) {
+      if (id.path().filename().string().rfind("experiment@", 0) == 0) found.push_back(id.path());
+    }
+  }
+  if (found.size() != 1) {
+    throw std::runtime_error(keystore.string() + ": " + (found.empty() ? "no" : "more than one") +
+                             " experiment@<host> identity (chassis-security add " + keystore.string() +
+                             " experiment@local --role experiment)");
+  }
+  return found.front();
+}
+
 // Runs the stack once; returns whether it ran to the scenario's end.
 bool run_stack(const Options& o, const std::string& label, const fs::path& dir, const fs::path& scenario,
                const std::string& tuning) {
@@ -142,6 +161,10 @@ bool run_stack(const Options& o, const std::string& label, const fs::path& dir, 
                                 "recorder=-o",
                                 "--arg-for",
                                 "recorder=" + (dir / "run.mcap").string()};
+  if (!o.keystore.empty()) {
+    argv.push_back("--keystore");
+    argv.push_back(o.keystore.string());
+  }
   bool own_fuzzy_pid = false;
   for (const auto& kv : o.config_for) {
     argv.push_back("--config-for");
@@ -158,6 +181,7 @@ bool run_stack(const Options& o, const std::string& label, const fs::path& dir, 
   // Progress comes from the run's own traffic.
   auto po = cs::dds::ParticipantOptions::from_environment("chassis-experiment");
   po.partition = partition;
+  if (!o.keystore.empty()) po.security = cs::dds::SecurityFiles::in_directory(experiment_identity(o.keystore).string());
   cs::dds::Participant p(po);
   std::mutex m;
   cs::msg::Odometry truth{};
@@ -268,6 +292,12 @@ int main(int argc, char** argv) {
           ->type_name("DIR");
   app.add_option("--deployment", deployment, "the stack (default: deploy/sim.yaml)")->type_name("FILE");
   app.add_flag("--strict", o.strict, "exit 1 when a target is missed");
+  std::string keystore;
+  app.add_option("--keystore", keystore,
+                 "run the stack under DDS Security with this keystore (chassis-launch --keystore); this tool follows "
+                 "the run as the identity experiment@<host> of DIR (chassis-security add DIR experiment@local --role "
+                 "experiment)")
+      ->type_name("DIR");
   app.add_option("--config-for", o.config_for,
                  "SERVICE=FILE: run that service with this configuration (repeatable; a fuzzy_pid one replaces "
                  "--tuning's file, so give one --tuning)")
@@ -279,6 +309,7 @@ int main(int argc, char** argv) {
   if (auto code = app.parse_command_line(argc, argv)) return *code;
   if (tuning != "both") o.tunings = {tuning};
   if (!deployment.empty()) o.deployment = fs::absolute(deployment);
+  if (!keystore.empty()) o.keystore = fs::absolute(keystore);
   if (!analyze.empty()) {
     o.out = analyze;
     o.analyze_only = true;

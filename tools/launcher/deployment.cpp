@@ -9,6 +9,8 @@
 #include <set>
 #include <stdexcept>
 
+#include "keystore.hpp"
+
 namespace chassis::launcher {
 namespace {
 
@@ -85,6 +87,12 @@ Deployment load_deployment(const std::filesystem::path& file, const std::filesys
   d.name = root.get<std::string>("name");
   check_name(root.at("name"), d.name, "deployment", 63);
   if (auto n = root.child("dds")) d.dds = read_dds(*n);
+
+  if (auto sec = root.child("security")) {
+    const auto k = std::filesystem::path(sec->get<std::string>("keystore"));
+    d.keystore = k.is_absolute() ? k : base / k;
+  }
+  if (!overrides.keystore.empty()) d.keystore = std::filesystem::absolute(overrides.keystore);
 
   if (auto c = root.child("clock")) {
     d.max_clock_offset_ms = c->get_or<double>("max_offset_ms", d.max_clock_offset_ms, config::in_range(0.01, 10000.0));
@@ -318,6 +326,8 @@ std::map<std::string, std::string> service_environment(const Deployment& d, cons
   if (dds.domain) env["CHASSIS_DDS_DOMAIN"] = std::to_string(*dds.domain);
   if (dds.partition) env["CHASSIS_DDS_PARTITION"] = *dds.partition;
   if (!dds_config_dir.empty()) env["CHASSIS_DDS_CONFIG_DIR"] = dds_config_dir.string();
+  // DDS Security: the service's own identity (keystore.hpp).
+  if (d.secured()) env["CHASSIS_DDS_SECURITY"] = identity_dir(d.keystore, host.name, s.name + "@" + host.name).string();
   env["CHASSIS_HOST"] = host.name;
   if (s.priority > 0) env["CHASSIS_RT_PRIORITY"] = std::to_string(s.priority);
   if (!d.operators.empty()) env["CHASSIS_OPERATORS"] = d.operators_env();  // who may drive and release

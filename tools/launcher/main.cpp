@@ -13,6 +13,7 @@
 #include "chassis/dds/dds.hpp"
 #include "dds_config.hpp"
 #include "deployment.hpp"
+#include "keystore.hpp"
 #include "supervisor.hpp"
 #include "systemd.hpp"
 
@@ -45,8 +46,10 @@ std::string default_log_dir(const std::string& name) {
 
 void print_plan(const chassis::launcher::Deployment& d, const chassis::launcher::HostSpec& h) {
   using namespace chassis::launcher;
-  std::printf("host '%s' (%s%s%s)%s\n", h.name.c_str(), h.address.c_str(), h.interface.empty() ? "" : ", ",
-              h.interface.c_str(), d.multi_host() ? ", DDS configuration generated for it" : "");
+  std::printf("host '%s' (%s%s%s)%s, DDS Security %s%s\n", h.name.c_str(), h.address.c_str(),
+              h.interface.empty() ? "" : ", ", h.interface.c_str(),
+              d.multi_host() ? ", DDS configuration generated for it" : "", d.secured() ? "on: " : "off",
+              d.secured() ? (d.keystore / h.name).c_str() : "");
   for (const auto* s : d.services_on(h.name)) {
     const DdsSettings dds = d.dds_for(*s);
     std::string cmd;
@@ -80,6 +83,11 @@ int main(int argc, char** argv) {
   app.add_option("--skip", overrides.skip, "leave service NAME out (repeatable), e.g. to run it by hand")->type_name("NAME");
   app.add_option("--bin-dir", bin_dir, "where service executables are (default: the build's bin/, then PATH)")
       ->type_name("DIR");
+  std::string keystore;
+  app.add_option("--keystore", keystore,
+                 "DDS Security on, each process with its identity from DIR/<host>/ (chassis-security provision; "
+                 "overrides the file's security.keystore)")
+      ->type_name("DIR");
   auto* check_opt = app.add_flag("--check", check, "validate the file and print the plan (every host's without --host)");
   auto* dds_opt = app.add_option("--write-dds-config", dds_out, "write the host's cyclonedds.xml and fastdds.xml into DIR and exit")
                       ->type_name("DIR");
@@ -93,6 +101,7 @@ int main(int argc, char** argv) {
   dds_opt->excludes(install_opt)->excludes(uninstall_opt);
   install_opt->excludes(uninstall_opt);
   if (auto code = app.parse_command_line(argc, argv)) return *code;
+  overrides.keystore = keystore;
   if (root_opt->count() > 0 && !install && !uninstall) return app.usage_error("--root goes with --install or --uninstall");
   for (const auto& kv : config_for) {
     auto [name, value] = chassis::cli::split_key_value(kv);
@@ -105,6 +114,7 @@ int main(int argc, char** argv) {
   const bool color = !no_color && isatty(STDOUT_FILENO) != 0;
   try {
     const Deployment d = load_deployment(file, bin_dir, overrides);
+    check_secured_vendors(d, default_vendor());
     if (check && host.empty() && d.hosts.size() > 1) {
       // No host chosen: the whole plan, host by host.
       std::printf("%s: deployment '%s', %zu hosts\n", d.file.c_str(), d.name.c_str(), d.hosts.size());
@@ -130,6 +140,7 @@ int main(int argc, char** argv) {
                   dds_out.c_str(), dds_out.c_str(), h.name.c_str(), dds_out.c_str());
       return exit_code::kOk;
     }
+    if (install) check_host_share(d, h);
     if (install || uninstall) {
       InstallOptions io;
       io.root = root;
@@ -140,6 +151,7 @@ int main(int argc, char** argv) {
       }
       return exit_code::kOk;
     }
+    check_host_share(d, h);
     SupervisorOptions o;
     o.log_dir = log_dir.empty() ? default_log_dir(d.name) : log_dir;
     o.color = color;

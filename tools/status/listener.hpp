@@ -1,6 +1,7 @@
 // What chassis-status listens to, as a piece of its own: the health reports
 // of every process and launcher, the RT loops' statistics, diagnostics, the
-// latched e-stops and the bridges' status, gathered into an Observed from
+// latched e-stops, the bridges' status and the participants on the domain
+// (its participant's one watch_participants), gathered into an Observed from
 // the moment it is made. chassis-status reads it for a few seconds; the
 // bridge's status page (services/bridge) keeps one for its whole life.
 #pragma once

@@ -6,6 +6,7 @@
 #include <dds/dds.h>
 #include <dds/ddsi/ddsi_serdata.h>
 
+#include <array>
 #include <atomic>
 #include <cstdlib>
 #include <cstring>
@@ -96,6 +97,52 @@ std::string guid_hex(const dds_guid_t& g) {
   o << std::hex;
   for (auto b : g.v) o << (b >> 4) << (b & 0xf);
   return o.str();
+}
+
+#ifndef CHASSIS_CYCLONE_SECURITY_DIR
+#error "CHASSIS_CYCLONE_SECURITY_DIR must be defined by the build"
+#endif
+
+// DDS Security through the participant's QoS properties: the three builtin
+// plugins by path (Debian keeps them apart from libddsc) and the identity's
+// files.
+void apply_security(dds_qos_t* q, const SecurityFiles& f) {
+  auto file_uri = [](const std::string& path) { return "file:" + absolute_path(path); };
+  const std::string dir = CHASSIS_CYCLONE_SECURITY_DIR;
+  struct Plugin {
+    const char* kind;
+    const char* library;
+    const char* init;
+    const char* finalize;
+  };
+  for (const Plugin& p : {Plugin{"auth", "dds_security_auth", "init_authentication", "finalize_authentication"},
+                          Plugin{"crypto", "dds_security_crypto", "init_crypto", "finalize_crypto"},
+                          Plugin{"access", "dds_security_ac", "init_access_control", "finalize_access_control"}}) {
+    const std::string prefix = std::string("dds.sec.") + p.kind + ".library.";
+    dds_qset_prop(q, (prefix + "path").c_str(), (dir + "/lib" + p.library + ".so").c_str());
+    dds_qset_prop(q, (prefix + "init").c_str(), p.init);
+    dds_qset_prop(q, (prefix + "finalize").c_str(), p.finalize);
+  }
+  dds_qset_prop(q, "dds.sec.auth.identity_ca", file_uri(f.identity_ca).c_str());
+  dds_qset_prop(q, "dds.sec.auth.identity_certificate", file_uri(f.certificate).c_str());
+  dds_qset_prop(q, "dds.sec.auth.private_key", file_uri(f.private_key).c_str());
+  if (!f.crl.empty()) dds_qset_prop(q, "org.eclipse.cyclonedds.sec.auth.crl", file_uri(f.crl).c_str());
+  dds_qset_prop(q, "dds.sec.access.permissions_ca", file_uri(f.permissions_ca).c_str());
+  dds_qset_prop(q, "dds.sec.access.governance", file_uri(f.governance).c_str());
+  dds_qset_prop(q, "dds.sec.access.permissions", file_uri(f.permissions).c_str());
+}
+
+// Every sample a built-in topic reader holds, taken in loans of 16.
+template <class F>
+void take_builtin(dds_entity_t rd, F&& each) {
+  void* samples[16] = {};
+  dds_sample_info_t infos[16];
+  while (true) {
+    const dds_return_t n = dds_take(rd, samples, infos, 16, 16);
+    if (n <= 0) break;
+    for (dds_return_t i = 0; i < n; ++i) each(samples[i], infos[i]);
+    dds_return_loan(rd, samples, n);
+  }
 }
 
 // One Cyclone domain per domain id and process, created with our XML and
@@ -256,7 +303,7 @@ class CycloneReader final : public ReaderBackend {
       if (!si.valid_data) continue;
       ops_->from_vendor(vendor_.data(), sample);
       if (ops_->dynamic) free_contents(*ops_, vendor_.data());
-      if (info != nullptr) *info = to_info(si);
+      if (info != nullptr) *info = to_info(reader, si);
       return true;
     }
   }
@@ -272,7 +319,7 @@ class CycloneReader final : public ReaderBackend {
       if (valid) cyclone::copy_serdata(sd, cdr);
       ddsi_serdata_unref(sd);
       if (!valid) continue;
-      if (info != nullptr) *info = to_info(si);
+      if (info != nullptr) *info = to_info(reader, si);
       return true;
     }
   }
@@ -319,14 +366,33 @@ class CycloneReader final : public ReaderBackend {
   dds_entity_t reader_ = 0;
   dds_entity_t topic_ = 0;
   bool raw_ = false;
+  const ParticipantBackend* participant_ = nullptr;  // owner_, for the writer's identity
 
  private:
-  static SampleInfo to_info(const dds_sample_info_t& si) {
+  // Under mutex_.
+  SampleInfo to_info(dds_entity_t reader, const dds_sample_info_t& si) {
     SampleInfo out;
     out.source_stamp_ns = si.source_timestamp;
     out.receive_stamp_ns = clock::wall_ns();
+    out.writer_guid = writer_guid(reader, si.publication_handle);
+    out.writer_identity = participant_->identity_of(out.writer_guid);
+
     out.writer_key = si.publication_handle;  // the writer's instance handle in this participant
     return out;
+  }
+
+  // The GUID of the writer behind a publication handle, asked of Cyclone
+  // once per writer.
+  std::array<std::uint8_t, 16> writer_guid(dds_entity_t reader, dds_instance_handle_t h) {
+    auto it = writer_guids_.find(h);
+    if (it != writer_guids_.end()) return it->second;
+    std::array<std::uint8_t, 16> guid{};
+    if (dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, h); ep != nullptr) {
+      std::memcpy(guid.data(), ep->key.v, guid.size());
+      dds_builtintopic_free_endpoint(ep);
+      writer_guids_.emplace(h, guid);  // a writer that is not matched (yet) is asked again
+    }
+    return guid;
   }
 
   std::shared_ptr<CycloneParticipant> owner_;
@@ -337,6 +403,7 @@ class CycloneReader final : public ReaderBackend {
   SampleBuffer vendor_;
   NeutralSample neutral_;
   std::vector<std::uint8_t> raw_bytes_;
+  std::map<dds_instance_handle_t, std::array<std::uint8_t, 16>> writer_guids_;  // under mutex_
   std::mutex mutex_;
   std::atomic<std::int32_t> matched_{0};
   CallbackGuard guard_;
@@ -358,11 +425,14 @@ class CycloneParticipant final : public ParticipantBackend {
     DomainRegistry::acquire(options.domain_id, config);
     QosHandle pq;
     dds_qset_entity_name(pq.q, options.name.empty() ? "chassis" : options.name.c_str());
+    if (options.security) apply_security(pq.q, *options.security);
     participant_ = dds_create_participant(options.domain_id, pq.q, nullptr);
     if (participant_ < 0) {
       DomainRegistry::release(options.domain_id);
-      throw Error("Cyclone DDS could not create a participant on domain " + std::to_string(options.domain_id) +
-                  ": " + rc_text(participant_));
+      throw Error("Cyclone DDS could not create a " + std::string(options.security ? "secured " : "") +
+                  "participant on domain " + std::to_string(options.domain_id) + ": " + rc_text(participant_) +
+                  (options.security ? " (its security plugins refused the identity's files; see the lines above)"
+                                    : ""));
     }
     QosHandle gq;
     if (!options.partition.empty()) dds_qset_partition1(gq.q, options.partition.c_str());
@@ -379,6 +449,7 @@ class CycloneParticipant final : public ParticipantBackend {
     {
       std::lock_guard lock(discovery_mutex_);
       on_discovery_ = nullptr;
+      on_participant_ = nullptr;
     }
     dds_delete(participant_);  // deletes every contained entity, waiting for listeners
     DomainRegistry::release(options().domain_id);
@@ -413,6 +484,7 @@ class CycloneParticipant final : public ParticipantBackend {
     auto r = std::make_unique<CycloneReader>(self(), ops, type.id, std::move(on_sample), std::move(on_raw),
                                              std::move(events));
     r->raw_ = raw;
+    r->participant_ = this;
     const ddsi_sertype* unused = nullptr;
     r->topic_ = make_topic(topic, type, raw, &unused);
     QosHandle q;
@@ -462,7 +534,60 @@ class CycloneParticipant final : public ParticipantBackend {
     if (pub < 0 || sub < 0) throw Error("Cyclone DDS could not read its built-in topics");
   }
 
+  void watch_participants(std::function<void(const DiscoveredParticipant&)> cb) override {
+    {
+      std::lock_guard lock(discovery_mutex_);
+      on_participant_ = std::move(cb);
+      if (participants_started_) {
+        if (on_participant_) {
+          for (const auto& [handle, p] : participants_) on_participant_(p);
+        }
+        return;
+      }
+      participants_started_ = true;
+    }
+    // As in watch_discovery: created without the lock its listener takes.
+    dds_listener_t* l = dds_create_listener(this);
+    dds_lset_data_available(l, &CycloneParticipant::on_builtin_participants);
+    const dds_entity_t r = dds_create_reader(participant_, DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, l);
+    dds_delete_listener(l);
+    if (r < 0) throw Error("Cyclone DDS could not read its built-in participant topic: " + rc_text(r));
+  }
+
  private:
+  static void on_builtin_participants(dds_entity_t rd, void* arg) {
+    auto* self = static_cast<CycloneParticipant*>(arg);
+    std::lock_guard lock(self->discovery_mutex_);
+    take_builtin(rd, [&](const void* sample, const dds_sample_info_t& info) {
+      const auto* bp = static_cast<const dds_builtintopic_participant_t*>(sample);
+      const dds_instance_handle_t h = info.instance_handle;
+      DiscoveredParticipant p;
+      if (info.valid_data) {
+        std::array<std::uint8_t, 16> guid{};
+        std::memcpy(guid.data(), bp->key.v, guid.size());
+        p.guid = guid_hex(bp->key).substr(0, 24);
+        p.identity = std::string(self->identity_of(guid));
+        char* name = nullptr;
+        if (bp->qos != nullptr && dds_qget_entity_name(bp->qos, &name) && name != nullptr) {
+          p.name = name;
+          dds_free(name);
+        }
+        p.alive = info.instance_state == DDS_IST_ALIVE;
+      } else {
+        auto it = self->participants_.find(h);
+        if (it == self->participants_.end()) return;
+        p = it->second;
+        p.alive = false;
+      }
+      if (p.alive) {
+        self->participants_[h] = p;
+      } else {
+        self->participants_.erase(h);
+      }
+      if (self->on_participant_) self->on_participant_(p);
+    });
+  }
+
   std::shared_ptr<CycloneParticipant> self() {
     return std::static_pointer_cast<CycloneParticipant>(shared_from_this());
   }
@@ -495,41 +620,34 @@ class CycloneParticipant final : public ParticipantBackend {
     static_cast<CycloneParticipant*>(arg)->on_builtin(rd, DiscoveredEndpoint::Kind::Reader);
   }
   void on_builtin(dds_entity_t rd, DiscoveredEndpoint::Kind kind) {
-    void* samples[16] = {};
-    dds_sample_info_t infos[16];
     std::lock_guard lock(discovery_mutex_);
-    while (true) {
-      const dds_return_t n = dds_take(rd, samples, infos, 16, 16);
-      if (n <= 0) break;
-      for (dds_return_t i = 0; i < n; ++i) {
-        const auto* ep = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
-        const dds_instance_handle_t h = infos[i].instance_handle;
-        DiscoveredEndpoint e;
-        if (infos[i].valid_data) {
-          e.kind = kind;
-          e.alive = infos[i].instance_state == DDS_IST_ALIVE;
-          e.topic = ep->topic_name != nullptr ? ep->topic_name : "";
-          e.type_name = ep->type_name != nullptr ? ep->type_name : "";
-          if (ep->qos != nullptr) {
-            e.qos = qos_from(ep->qos);
-            e.partitions = partitions_from(ep->qos);
-          }
-          e.guid = guid_hex(ep->key);
-        } else {
-          auto it = known_.find(h);
-          if (it == known_.end()) continue;
-          e = it->second;
-          e.alive = false;
+    take_builtin(rd, [&](const void* sample, const dds_sample_info_t& info) {
+      const auto* ep = static_cast<const dds_builtintopic_endpoint_t*>(sample);
+      const dds_instance_handle_t h = info.instance_handle;
+      DiscoveredEndpoint e;
+      if (info.valid_data) {
+        e.kind = kind;
+        e.alive = info.instance_state == DDS_IST_ALIVE;
+        e.topic = ep->topic_name != nullptr ? ep->topic_name : "";
+        e.type_name = ep->type_name != nullptr ? ep->type_name : "";
+        if (ep->qos != nullptr) {
+          e.qos = qos_from(ep->qos);
+          e.partitions = partitions_from(ep->qos);
         }
-        if (e.alive) {
-          known_[h] = e;
-        } else {
-          known_.erase(h);
-        }
-        if (on_discovery_) on_discovery_(e);
+        e.guid = guid_hex(ep->key);
+      } else {
+        auto it = known_.find(h);
+        if (it == known_.end()) return;
+        e = it->second;
+        e.alive = false;
       }
-      dds_return_loan(rd, samples, n);
-    }
+      if (e.alive) {
+        known_[h] = e;
+      } else {
+        known_.erase(h);
+      }
+      if (on_discovery_) on_discovery_(e);
+    });
   }
 
   dds_entity_t participant_ = 0;
@@ -539,6 +657,9 @@ class CycloneParticipant final : public ParticipantBackend {
   std::recursive_mutex discovery_mutex_;
   std::function<void(const DiscoveredEndpoint&)> on_discovery_;
   std::map<dds_instance_handle_t, DiscoveredEndpoint> known_;
+  bool participants_started_ = false;  // under discovery_mutex_
+  std::function<void(const DiscoveredParticipant&)> on_participant_;
+  std::map<dds_instance_handle_t, DiscoveredParticipant> participants_;
 };
 
 }  // namespace

@@ -21,6 +21,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/common/SerializedPayload.h>
 
+#include <array>
 #include <cstring>
 #include <atomic>
 #include <map>
@@ -158,6 +159,26 @@ Qos qos_from_discovery(const RtpsQos& q) {
   return out;  // history depth is not announced by RTPS discovery
 }
 
+// DDS Security through the participant's property policy: the builtin
+// plugins (compiled into Debian's libfastrtps) and the identity's files.
+void apply_security(fdds::DomainParticipantQos& q, const SecurityFiles& f) {
+  auto& props = q.properties().properties();
+  auto file_uri = [](const std::string& path) { return "file://" + absolute_path(path); };
+  auto set = [&](const std::string& name, const std::string& value) { props.emplace_back(name, value); };
+  const std::string auth = "dds.sec.auth.builtin.PKI-DH.";
+  const std::string access = "dds.sec.access.builtin.Access-Permissions.";
+  set("dds.sec.auth.plugin", "builtin.PKI-DH");
+  set(auth + "identity_ca", file_uri(f.identity_ca));
+  set(auth + "identity_certificate", file_uri(f.certificate));
+  set(auth + "private_key", file_uri(f.private_key));
+  if (!f.crl.empty()) set(auth + "identity_crl", file_uri(f.crl));
+  set("dds.sec.access.plugin", "builtin.Access-Permissions");
+  set(access + "permissions_ca", file_uri(f.permissions_ca));
+  set(access + "governance", file_uri(f.governance));
+  set(access + "permissions", file_uri(f.permissions));
+  set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
 class FastParticipant;
 
 class FastWriter final : public WriterBackend, public fdds::DataWriterListener {
@@ -273,6 +294,7 @@ class FastReader final : public ReaderBackend, public fdds::DataReaderListener {
 
   fdds::DataReader* reader_ = nullptr;
   fdds::Topic* topic_ = nullptr;
+  const ParticipantBackend* participant_ = nullptr;  // owner_, for the writer's identity
 
  private:
   bool take_from(fdds::DataReader* reader, void* sample, SampleInfo* info) {
@@ -304,12 +326,15 @@ class FastReader final : public ReaderBackend, public fdds::DataReaderListener {
     }
   }
 
-  static SampleInfo to_info(const fdds::SampleInfo& si) {
+  SampleInfo to_info(const fdds::SampleInfo& si) const {
     SampleInfo out;
     out.source_stamp_ns = si.source_timestamp.to_ns();
     out.receive_stamp_ns = clock::wall_ns();
+    const rtps::GUID_t& g = si.sample_identity.writer_guid();
+    std::memcpy(out.writer_guid.data(), g.guidPrefix.value, 12);
+    std::memcpy(out.writer_guid.data() + 12, g.entityId.value, 4);
+    out.writer_identity = participant_->identity_of(out.writer_guid);
     // FNV-1a over the writer's GUID (prefix and entity id).
-    const auto& g = si.sample_identity.writer_guid();
     std::uint64_t h = 1469598103934665603ULL;
     auto mix = [&](const auto& bytes) {
       for (auto b : bytes) h = (h ^ static_cast<std::uint8_t>(b)) * 1099511628211ULL;
@@ -359,12 +384,16 @@ class FastParticipant final : public ParticipantBackend, public fdds::DomainPart
       }
     }
     pqos.name(options.name.empty() ? "chassis" : options.name);
+    if (options.security) apply_security(pqos, *options.security);
     // Data events go to the readers' own listeners, not to this one
     // (docs/architecture.md §7: the default mask swallows them).
     participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain_id), pqos, this,
                                                fdds::StatusMask::none());
     if (participant_ == nullptr) {
-      throw Error("Fast DDS could not create a participant on domain " + std::to_string(options.domain_id));
+      throw Error("Fast DDS could not create a " + std::string(options.security ? "secured " : "") +
+                  "participant on domain " + std::to_string(options.domain_id) +
+                  (options.security ? " (its security plugins refused the identity's files; see the lines above)"
+                                    : ""));
     }
     fdds::PublisherQos pubq = fdds::PUBLISHER_QOS_DEFAULT;
     fdds::SubscriberQos subq = fdds::SUBSCRIBER_QOS_DEFAULT;
@@ -383,6 +412,7 @@ class FastParticipant final : public ParticipantBackend, public fdds::DomainPart
     {
       std::lock_guard lock(discovery_mutex_);
       on_discovery_ = nullptr;
+      on_participant_ = nullptr;
     }
     participant_->set_listener(nullptr);
     participant_->delete_contained_entities();
@@ -414,6 +444,7 @@ class FastParticipant final : public ParticipantBackend, public fdds::DomainPart
     if (on_sample && ops == nullptr) throw Error("typed reader on '" + std::string(topic) + "' needs a known type");
     auto r = std::make_unique<FastReader>(self(), ops, type.id, std::move(on_sample), std::move(on_raw),
                                           std::move(events));
+    r->participant_ = this;
     fdds::DataReaderQos rq = subscriber_->get_default_datareader_qos();  // as for writers
     apply_common(rq, qos);
     std::lock_guard lock(entities_mutex_);
@@ -464,6 +495,31 @@ class FastParticipant final : public ParticipantBackend, public fdds::DomainPart
     }
   }
 
+  void watch_participants(std::function<void(const DiscoveredParticipant&)> cb) override {
+    std::lock_guard lock(discovery_mutex_);
+    on_participant_ = std::move(cb);
+    if (on_participant_) {
+      for (const auto& [guid, p] : participants_) on_participant_(p);
+    }
+  }
+
+  void on_participant_discovery(fdds::DomainParticipant*, rtps::ParticipantDiscoveryInfo&& info) override {
+    using S = rtps::ParticipantDiscoveryInfo;
+    DiscoveredParticipant p = participant_of(info.info.m_guid.guidPrefix);
+    p.name = info.info.m_participantName.to_string();
+    p.alive = info.status == S::DISCOVERED_PARTICIPANT || info.status == S::CHANGED_QOS_PARTICIPANT;
+    report(std::move(p));
+  }
+
+  // A participant that failed authentication (UNAUTHORIZED) never shows up
+  // in discovery: this is the only word of it.
+  void onParticipantAuthentication(fdds::DomainParticipant*, rtps::ParticipantAuthenticationInfo&& info) override {
+    if (info.status != rtps::ParticipantAuthenticationInfo::UNAUTHORIZED_PARTICIPANT) return;
+    DiscoveredParticipant p = participant_of(info.guid.guidPrefix);
+    p.refused = true;
+    report(std::move(p));
+  }
+
   void on_publisher_discovery(fdds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) override {
     const bool gone = info.status == rtps::WriterDiscoveryInfo::REMOVED_WRITER;
     report(DiscoveredEndpoint::Kind::Writer, !gone, info.info.topicName().to_string(),
@@ -481,6 +537,28 @@ class FastParticipant final : public ParticipantBackend, public fdds::DomainPart
  private:
   std::shared_ptr<FastParticipant> self() { return std::static_pointer_cast<FastParticipant>(shared_from_this()); }
 
+
+  DiscoveredParticipant participant_of(const rtps::GuidPrefix_t& prefix) const {
+    DiscoveredParticipant p;
+    std::array<std::uint8_t, 16> guid{};
+    std::memcpy(guid.data(), prefix.value, 12);
+    std::ostringstream o;
+    o << std::hex;
+    for (std::size_t i = 0; i < 12; ++i) o << (guid[i] >> 4) << (guid[i] & 0xf);
+    p.guid = o.str();
+    p.identity = std::string(identity_of(guid));
+    return p;
+  }
+
+  void report(DiscoveredParticipant p) {
+    std::lock_guard lock(discovery_mutex_);
+    if (p.alive && !p.refused) {
+      participants_[p.guid] = p;
+    } else {
+      participants_.erase(p.guid);
+    }
+    if (on_participant_) on_participant_(p);
+  }
 
   void report(DiscoveredEndpoint::Kind kind, bool alive, std::string topic, std::string type,
               const fdds::PartitionQosPolicy& partitions, Qos qos, std::string guid) {
@@ -550,6 +628,8 @@ class FastParticipant final : public ParticipantBackend, public fdds::DomainPart
   std::recursive_mutex discovery_mutex_;
   std::function<void(const DiscoveredEndpoint&)> on_discovery_;
   std::map<std::string, DiscoveredEndpoint> known_;
+  std::function<void(const DiscoveredParticipant&)> on_participant_;
+  std::map<std::string, DiscoveredParticipant> participants_;
 };
 
 FastWriter::~FastWriter() {
