@@ -84,12 +84,32 @@ chassis_test(health_test SOURCES health_test.cpp LIBS chassis::dds chassis::serv
 add_dependencies(health_test chassis-launch chassis-status distributor)
 
 # Every number of the shipped configuration has a range and its README states it (issue #11 item 7):
-# every service of every shipped deployment is started with CHASSIS_CONFIG_RULES.
-chassis_test(config_docs_test SOURCES config_docs_test.cpp LIBS chassis_launcher chassis_teleop chassis::control
+# every service of every shipped deployment is started with CHASSIS_CONFIG_RULES; the campaign files are
+# read by chassis-campaign's readers (chassis_campaign) in process.
+chassis_test(config_docs_test SOURCES config_docs_test.cpp LIBS chassis_launcher chassis_teleop chassis_campaign chassis::control
              chassis::test_support LABELS integration TIMEOUT 180)
 add_dependencies(config_docs_test sim distributor fuzzy_pid planner teleop logger can_gateway ros_adapter bridge)
 # The topic catalog (libs/service) against writers in this process.
 chassis_test(topic_catalog_test SOURCES topic_catalog_test.cpp LIBS chassis::service chassis::dds chassis::test_support LABELS integration)
+
+# DDS Security: the files (security_files_test), and secured traffic between
+# processes of every vendor pairing (security_test). Keystores are made at
+# run time by chassis-security.
+chassis_test(security_files_test SOURCES security_files_test.cpp LIBS chassis::dds chassis::service chassis::test_support
+             LABELS integration)
+add_dependencies(security_files_test chassis-security bridge sim distributor fuzzy_pid planner teleop logger)
+chassis_test(security_test SOURCES security_test.cpp LIBS chassis::dds chassis::test_support LABELS integration)
+add_dependencies(security_test chassis-security dds_probe sim distributor fuzzy_pid planner teleop logger)
+add_executable(outsider outsider.cpp)
+target_link_libraries(outsider PRIVATE chassis::options chassis::cli chassis::core chassis::dds chassis::service)
+set_target_properties(outsider PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/tests")
+chassis_test(secured_stack_test SOURCES secured_stack_test.cpp LIBS chassis::dds chassis::service chassis::test_support
+             LABELS integration TIMEOUT 600 RUN_SERIAL)
+add_dependencies(secured_stack_test chassis-security chassis-launch chassis-experiment outsider bridge sim distributor
+                 fuzzy_pid planner teleop logger ros_adapter)
+chassis_test(endpoint_table_test SOURCES endpoint_table_test.cpp LIBS chassis::dds chassis::service chassis::test_support
+             LABELS integration RUN_SERIAL)
+add_dependencies(endpoint_table_test chassis-launch chassis-status bridge sim distributor fuzzy_pid planner teleop ros_adapter logger)
 
 # The Foxglove bridge on a live sim stack with real clients (Node.js: Foxglove's
 # protocol client and decoders; Chromium for the status page). Its tests share

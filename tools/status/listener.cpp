@@ -45,7 +45,18 @@ Listener::Listener(dds::Participant& p, std::size_t max_diagnostics) : max_diagn
                                               heard_.bridges[b.header.source.str()] = {b, now()};
                                               heard_.stamp(b.header, i.receive_stamp_ns, now());
                                             });
+  // Who else is on the domain (strangers: participants not of the
+  // deployment; under security, by the identity they authenticated as).
+  p.watch_participants([this](const dds::DiscoveredParticipant& d) {
+    std::lock_guard l(m_);
+    if (d.alive || d.refused) {
+      heard_.participants[d.guid] = {d.name, d.identity, d.refused};
+    } else {
+      heard_.participants.erase(d.guid);
+    }
+  });
   std::lock_guard l(m_);
+  heard_.self = p.name();
   heard_.listen_start_ns = now();
 }
 

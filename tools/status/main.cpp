@@ -35,7 +35,9 @@ constexpr const char* kSummary =
     "by host, every service's state (from its launcher and from the process itself), pid,\n"
     "uptime, restarts, DDS vendor, RT loop statistics (latency p99, overruns = missed\n"
     "deadlines), the warnings and errors published meanwhile, the e-stop, and each host's\n"
-    "clock offset from this one's (docs/deployment.md, \"Health\").";
+    "clock offset from this one's (docs/deployment.md, \"Health\"); under DDS Security each\n"
+    "host's state and each identity's expiry, and with a deployment any participant on the\n"
+    "domain that is not the deployment's (docs/security.md).";
 
 constexpr const char* kFooter =
     "DDS domain, partition and vendor: CHASSIS_DDS*, under the deployment's settings.\n"
@@ -72,6 +74,12 @@ int main(int argc, char** argv) {
   app.add_option("--skip", overrides.skip, "a service the launcher was told to --skip: not expected (repeatable)")
       ->type_name("NAME")
       ->needs(deployment_opt);
+  std::string keystore;
+  app.add_option("--keystore", keystore,
+                 "the stack runs DDS Security: listen as this host's status@<host> identity from DIR (default: the "
+                 "deployment's security.keystore)")
+      ->type_name("DIR")
+      ->needs(deployment_opt);
   app.add_option("--for", listen_s, "how long to listen (default 3; reports come every second)")
       ->type_name("SECONDS")
       ->check(cs::cli::at_least(0.1));
@@ -82,6 +90,7 @@ int main(int argc, char** argv) {
       ->check(cs::cli::at_least(0));
   app.add_flag("--no-color", no_color, "plain output");
   if (auto code = app.parse_command_line(argc, argv)) return *code;
+  overrides.keystore = keystore;
   const bool color = !no_color && isatty(STDOUT_FILENO) != 0;
 
   // Ctrl-C ends --watch between two reports; blocked before any DDS thread exists.
@@ -107,7 +116,8 @@ int main(int argc, char** argv) {
         dds_dir.path = tmpl;
         cs::launcher::write_vendor_configs(*deployment, h, dds_dir.path);
       }
-      options = cs::launcher::participant_options_for(*deployment, h, "chassis-status@" + h.name, dds_dir.path);
+      options = cs::launcher::participant_options_for(*deployment, h, "chassis-status@" + h.name, dds_dir.path,
+                                                      "status@" + h.name);
     } else {
       settings.local_host = cs::service::host_name();
       options.name = "chassis-status@" + settings.local_host;
