@@ -125,5 +125,30 @@ TEST(Launcher, ServiceThatNeverComesUpFailsTheLaunchWithItsLog) {
   EXPECT_NE(launch.output().find("/nonexistent.yaml"), std::string::npos) << launch.output();
 }
 
+// `required: false` (a view such as the bridge, whose port another stack may
+// hold): failing to come up leaves the rest of the host running.
+TEST(Launcher, ANotRequiredServiceThatCannotStartLeavesTheHostRunning) {
+  const auto iso = testing::isolate_dds();
+  testing::TempDir dir;
+  dir.write("d.yaml", distributor_config());
+  dir.write("bad.yaml", "vehicle: /nonexistent.yaml\n");
+  const auto file = dir.write(
+      "deploy.yaml",
+      deployment("  view:\n    executable: distributor\n    host: local\n    config: bad.yaml\n"
+                 "    required: false\n    restart: never\n"
+                 "  distributor:\n    host: local\n    config: d.yaml\n    depends_on: [view]\n"));
+  Process launch({testing::bin("chassis-launch"), file, "--log-dir", dir.path() + "/logs", "--no-color"}, iso.env());
+  ASSERT_TRUE(launch.wait_for_output("launch ready", 30s)) << launch.output();
+  EXPECT_NE(launch.output().find("view is not required: the host runs on without it"), std::string::npos)
+      << launch.output();
+  EXPECT_NE(launch.output().find("1 of 2 services up"), std::string::npos) << launch.output();
+  const auto pids = started_pids(launch.output());
+  ASSERT_EQ(pids.size(), 2u) << launch.output();
+  std::this_thread::sleep_for(500ms);
+  EXPECT_TRUE(alive(pids[1])) << launch.output();
+  launch.signal(SIGINT);
+  EXPECT_EQ(launch.wait(15s), exit_code::kOk) << launch.output();
+}
+
 }  // namespace
 }  // namespace chassis

@@ -564,15 +564,28 @@ int Supervisor::run() {
   say("deployment %s, host %s: %zu services; logs in %s; DDS Security %s%s", deployment_.name.c_str(),
       host_.name.c_str(), children_.size(), options_.log_dir.c_str(), deployment_.secured() ? "on, identities in " : "off",
       deployment_.secured() ? (deployment_.keystore / host_.name).c_str() : "");
+  std::size_t up = 0;
   for (auto& c : children_) {
     if (stopping_) break;
     if (!spawn(c) || !wait_ready(c)) {
-      if (!stopping_) result_ = exit_code::kFailure;
+      if (stopping_) break;
+      if (!c.spec->required) {
+        // A view (a bridge whose port is taken, say): the vehicle runs on without it.
+        say("%s is not required: the host runs on without it", c.spec->name.c_str());
+        if (c.pid > 0) kill(-c.pid, SIGTERM);  // not ready in time: not half-running either
+        continue;
+      }
+      result_ = exit_code::kFailure;
       break;
     }
+    ++up;
   }
   if (!stopping_ && result_ == exit_code::kOk) {
-    say("all %zu services up", children_.size());
+    if (up == children_.size()) {
+      say("all %zu services up", children_.size());
+    } else {
+      say("%zu of %zu services up (the others are not required)", up, children_.size());
+    }
     std::printf("launch ready\n");
     std::fflush(stdout);
   }
