@@ -63,6 +63,7 @@ int main(int argc, char** argv) {
     tp::ScenarioSource* scenario = nullptr;
     bool wait_for_reader = false;
     std::int64_t wait_timeout_ms = 0;
+    std::int64_t settle_ms = 0;
     auto section = [&](const char* key, Kind k) {
       auto n = cfg.child(key);
       if (!n && kind == k) cfg.fail(std::string("source: ") + key + " needs a `" + key + ":` section");
@@ -86,6 +87,7 @@ int main(int argc, char** argv) {
                                                     {{"exit", tp::AtEnd::Exit}, {"hold", tp::AtEnd::Hold}, {"silence", tp::AtEnd::Silence}});
       wait_for_reader = n->get_or<bool>("wait_for_reader", true);
       wait_timeout_ms = n->get_or<std::int64_t>("wait_timeout_ms", 30000, cs::config::in_range<std::int64_t>(1, 3'600'000));
+      settle_ms = n->get_or<std::int64_t>("settle_ms", 500, cs::config::in_range<std::int64_t>(0, 60'000));
       auto doc = cs::config::Node::load_file(file);
       auto sc = tp::Scenario::load(doc, n->child("parameters"));
       doc.check_all_used();
@@ -115,6 +117,22 @@ int main(int argc, char** argv) {
           }
           if (s.wait_for_stop(10ms)) return cs::exit_code::kOk;
         }
+        // The planner is one reader of many (fuzzy_pid and the vehicle
+        // interface take the first step's reset too), and they match one by
+        // one: start once no new one has come for settle_ms, or a reset at
+        // t = 0 reaches only some of them.
+        auto settled_from = std::chrono::steady_clock::now();
+        for (std::int32_t seen = writer.matched(); std::chrono::steady_clock::now() - settled_from <
+                                                   std::chrono::milliseconds(settle_ms);) {
+          if (s.wait_for_stop(10ms)) return cs::exit_code::kOk;
+          if (const std::int32_t now_matched = writer.matched(); now_matched != seen) {
+            seen = now_matched;
+            settled_from = std::chrono::steady_clock::now();
+          }
+          if (std::chrono::steady_clock::now() > until) break;  // still matching at the timeout: start anyway
+        }
+        cs::log::info("%d reader(s) of %s matched: the timeline starts", writer.matched(),
+                      std::string(cs::topics::operator_input.name).c_str());
       }
       scenario->start(cs::clock::monotonic_ns());
     }
