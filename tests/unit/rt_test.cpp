@@ -342,7 +342,11 @@ TEST(LoopStatistics, SnapshotsTakenWhileRunningAreConsistent) {
       ASSERT_LE(s.wake_latency.mean_ns(), static_cast<double>(s.wake_latency.max_ns));
       ASSERT_LE(s.wake_latency.p50_ns(), s.wake_latency.p99_ns());
       ASSERT_LE(s.wake_latency.p99_ns(), s.wake_latency.max_ns);
-      ASSERT_GE(s.wake_latency.p50_ns() + kHistogramBinNs, s.wake_latency.min_ns);
+      // A percentile is its bin's lower edge; the last bin (>= 2 ms) is open-ended,
+      // so a p50 there bounds nothing (a stalled machine's first cycles land in it).
+      if (s.wake_latency.p50_ns() < static_cast<std::int64_t>(kHistogramBins) * kHistogramBinNs) {
+        ASSERT_GE(s.wake_latency.p50_ns() + kHistogramBinNs, s.wake_latency.min_ns);
+      }
     }
     previous = s.cycles;
     ++checked;
