@@ -210,6 +210,11 @@ def check(root: Path) -> list[str]:
     return problems
 
 
+def planted(name: str, section: int = 0) -> str:
+    """A reference to docs/NAME (and its section) for the self-test's planted tree."""
+    return "docs" + "/" + name + (f" \u00a7{section}" if section else "")
+
+
 def self_test() -> int:
     """One good and one broken reference of each kind: each broken one must be found, no good one."""
     files = {
@@ -218,7 +223,10 @@ def self_test() -> int:
         "libs/x/README.md": "`chassis/x/good.hpp` `good.hpp` `chassis/x/gone.hpp`\n"
                             "[ok](../../docs/a.md#two-words-here) [bad](../../docs/a.md#three)\n"
                             "```\n[not a link](nowhere.md)\n```\n",
-        "libs/x/src/x.cpp": "// see docs/a.md §1 and docs/a.md §2 and docs/missing.md, design §4\n"
+        # The planted citations are put together here, so that no line of the
+        # tree itself reads as a citation of a document it does not hold.
+        "libs/x/src/x.cpp": "// see " + " and ".join([planted("a.md", 1), planted("a.md", 2), planted("missing.md")])
+                            + ", " + "design" + " \u00a7" + "4\n"
                             "const char* f = \"libs/none.yaml\";  // a value, not a reference\n"
                             "// ../../../../notes/x.md and ../include/chassis/x/good.hpp\n",
         "README.md": "[gone](docs/gone.md) `docs/a.md` §1\n",
@@ -226,8 +234,8 @@ def self_test() -> int:
     expected = {
         "libs/x/README.md:1: names header 'chassis/x/gone.hpp'",
         "libs/x/README.md:2: link to '../../docs/a.md#three'",
-        "libs/x/src/x.cpp:1: 'docs/a.md §2'",
-        "libs/x/src/x.cpp:1: names 'docs/missing.md'",
+        f"libs/x/src/x.cpp:1: '{planted('a.md', 2)}'",
+        f"libs/x/src/x.cpp:1: names '{planted('missing.md')}'",
         "libs/x/src/x.cpp:1: cites a design document",
         "libs/x/src/x.cpp:3: names '../../../../notes/x.md', outside the tree",
         "README.md:1: link to 'docs/gone.md'",
