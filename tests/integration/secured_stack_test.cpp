@@ -24,6 +24,16 @@ using testing::Keystore;
 using testing::Process;
 using namespace std::chrono_literals;
 
+// A participant of the test's own, secured as `id` from the keystore.
+dds::ParticipantOptions secured_as(const testing::DdsIsolation& iso, const Keystore& ks, const std::string& id) {
+  dds::ParticipantOptions o;
+  o.domain_id = iso.domain;
+  o.partition = iso.partition;
+  o.name = id;
+  o.security = dds::SecurityFiles::in_directory(ks.identity(id));
+  return o;
+}
+
 // The count the outsider printed for `topic` ("read <topic> <n>"), -1 if none.
 int read_count(const std::string& out, const std::string& topic) {
   const std::string key = "read " + topic + " ";
@@ -216,11 +226,7 @@ TEST(SecuredLogger, RecordsAndReplaysUnderSecurity) {
   ASSERT_EQ(info.wait(30s), 0) << info.output();
   ASSERT_NE(info.output().find("chassis/operator_input"), std::string::npos) << info.output();
 
-  dds::ParticipantOptions o;
-  o.domain_id = iso.domain;
-  o.partition = iso.partition;
-  o.name = "planner@local";
-  o.security = dds::SecurityFiles::in_directory(ks.identity("planner@local"));
+  const auto o = secured_as(iso, ks, "planner@local");
   dds::Participant p(o);
   std::mutex m;
   int from_replayer = 0, from_others = 0;
@@ -255,11 +261,7 @@ TEST(SecuredRosAdapter, ItsRosSideIsUnsecuredAndItsStackSideItsIdentity) {
   ASSERT_TRUE(adapter.wait_for_output(" ready", 30s)) << adapter.output();
   EXPECT_NE(adapter.output().find("without DDS Security"), std::string::npos) << adapter.output();
 
-  dds::ParticipantOptions so;
-  so.domain_id = iso.domain;
-  so.partition = iso.partition;
-  so.name = "observer@local";
-  so.security = dds::SecurityFiles::in_directory(ks.identity("observer@local"));
+  const auto so = secured_as(iso, ks, "observer@local");
   dds::Participant observer(so);
   std::mutex m;
   int driving = 0, other = 0;
@@ -311,11 +313,7 @@ TEST(SecuredBridge, RunsAsItsOwnIdentityThatMayPublishOperatorInputOnly) {
   };
 
   // The bridge process itself: secured as bridge@local, its status read as such.
-  dds::ParticipantOptions so;
-  so.domain_id = iso.domain;
-  so.partition = iso.partition;
-  so.name = "observer@local";
-  so.security = dds::SecurityFiles::in_directory(ks.identity("observer@local"));
+  const auto so = secured_as(iso, ks, "observer@local");
   dds::Participant observer(so);
   std::atomic<int> from_bridge{0};
   auto status = topics::reader(observer, topics::bridge_status, [&](const msg::BridgeStatus& b, const dds::SampleInfo& i) {
