@@ -2,6 +2,9 @@
 // back-pressure that keeps the newest command.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
+#include <string>
 #include <thread>
 
 #include "chassis/can/backlog.hpp"
@@ -33,6 +36,52 @@ TEST(CanFrame, CandumpNotationRoundTrips) {
   EXPECT_EQ(err->id, 0x40u);
   for (const char* bad : {"", "#12", "12#00", "800#00", "123#0", "123#GG", "123#001122334455667788", "1234#00", "80000000#00"}) {
     EXPECT_FALSE(parse_frame(bad)) << bad;
+  }
+}
+
+// to_string writes its hex by hand (it runs for every frame the CAN fuzzer
+// feeds): the same text as printf's "%03X#" / "%08X#" and "%02X" per byte,
+// also for frames no parser makes — an identifier wider than its format,
+// a dlc beyond 8, a remote frame's dlc up to 255, every flag combination.
+TEST(CanFrame, TextIsPrintfsForEveryFrame) {
+  const auto printf_text = [](const Frame& f) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, f.error || f.extended ? "%08X#" : "%03X#", f.error ? f.id | 0x20000000u : f.id);
+    std::string s = buf;
+    if (f.remote) return f.dlc > 0 ? s + "R" + std::to_string(f.dlc) : s + "R";
+    for (std::size_t i = 0; i < std::min<std::size_t>(f.dlc, 8); ++i) {
+      std::snprintf(buf, sizeof buf, "%02X", f.data[i]);
+      s += buf;
+    }
+    return s;
+  };
+  Frame f;
+  f.id = 0x5;
+  EXPECT_EQ(to_string(f), "005#");
+  f.id = 0x1234;  // too wide for a standard frame: every digit still shows
+  f.dlc = 12;
+  f.data = {0x0A, 0xB0, 0, 0xFF, 1, 2, 3, 4};
+  EXPECT_EQ(to_string(f), "1234#0AB000FF01020304");
+  f.extended = true;
+  f.id = 0x5;
+  EXPECT_EQ(to_string(f), "00000005#0AB000FF01020304");
+  std::uint64_t x = 0x9E3779B97F4A7C15u;
+  const auto next = [&x] {
+    x ^= x << 13;
+    x ^= x >> 7;
+    x ^= x << 17;
+    return x;
+  };
+  for (int i = 0; i < 20000; ++i) {
+    const std::uint64_t r = next();
+    f.id = static_cast<std::uint32_t>(r >> (r & 31));
+    f.extended = (r & 0x100) != 0;
+    f.remote = (r & 0x200) != 0;
+    f.error = (r & 0x400) != 0;
+    f.dlc = static_cast<std::uint8_t>(i % 3 == 0 ? r >> 48 : (r >> 48) % 10);
+    const std::uint64_t d = next();
+    for (std::size_t k = 0; k < 8; ++k) f.data[k] = static_cast<std::uint8_t>(d >> (8 * k));
+    ASSERT_EQ(to_string(f), printf_text(f)) << i;
   }
 }
 

@@ -32,26 +32,40 @@ std::optional<std::string> invalid_reason(const Frame& f) {
   return std::nullopt;
 }
 
-std::string to_string(const Frame& f) {
-  char buf[64];
+namespace {
+// v in upper-case hex, at least `width` digits (printf's "%0*X").
+void append_hex(std::string& s, std::uint32_t v, int width) {
+  char digits[8];
   int n = 0;
+  do {
+    digits[n++] = "0123456789ABCDEF"[v & 0xF];
+    v >>= 4;
+  } while (v != 0);
+  for (int i = n; i < width; ++i) s += '0';
+  while (n > 0) s += digits[--n];
+}
+}  // namespace
+
+// Without snprintf: this runs for every frame a log line or a trace shows
+// and for every frame the CAN fuzzer feeds (tests/fuzz/frame_fuzz.cpp), where
+// its nine snprintf calls were 60 % of the target's instructions.
+std::string to_string(const Frame& f) {
+  std::string s;
+  s.reserve(8 + 1 + 2 * kMaxDlc);
   if (f.error) {
-    n = std::snprintf(buf, sizeof buf, "%08X#", f.id | 0x20000000u);
+    append_hex(s, f.id | 0x20000000u, 8);
   } else if (f.extended) {
-    n = std::snprintf(buf, sizeof buf, "%08X#", f.id);
+    append_hex(s, f.id, 8);
   } else {
-    n = std::snprintf(buf, sizeof buf, "%03X#", f.id);
+    append_hex(s, f.id, 3);
   }
-  std::string s(buf, static_cast<std::size_t>(n));
+  s += '#';
   if (f.remote) {
     s += 'R';
     if (f.dlc > 0) s += std::to_string(f.dlc);
     return s;
   }
-  for (const auto b : f.payload()) {
-    std::snprintf(buf, sizeof buf, "%02X", b);
-    s += buf;
-  }
+  for (const auto b : f.payload()) append_hex(s, b, 2);
   return s;
 }
 
