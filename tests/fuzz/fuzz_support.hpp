@@ -32,14 +32,21 @@ class MemFile {
   MemFile(const MemFile&) = delete;
   MemFile& operator=(const MemFile&) = delete;
 
+  // Overwrites in place, then cuts the file to n bytes. Not ftruncate(0)
+  // first: on a memfd that frees every page (and zaps the mappings of them)
+  // only for pwrite to allocate and clear them again; on ext4 it makes the
+  // next close start writing the file back (auto_da_alloc). That was a third
+  // of mcap_fuzz's time and a fifth of deployment_fuzz's (README.md,
+  // "Execution rates").
   void write(const std::uint8_t* data, std::size_t n) {
-    if (::ftruncate(fd_, 0) != 0) throw std::runtime_error("ftruncate failed");
     std::size_t done = 0;
     while (done < n) {
       const ssize_t k = ::pwrite(fd_, data + done, n - done, static_cast<off_t>(done));
       if (k <= 0) throw std::runtime_error("pwrite failed");
       done += static_cast<std::size_t>(k);
     }
+    if (n != size_ && ::ftruncate(fd_, static_cast<off_t>(n)) != 0) throw std::runtime_error("ftruncate failed");
+    size_ = n;
   }
   [[nodiscard]] const std::string& path() const { return path_; }
   [[nodiscard]] std::size_t size() const {
@@ -51,6 +58,7 @@ class MemFile {
  private:
   int fd_;
   std::string path_;
+  std::size_t size_ = 0;  // what the last write() left (a new file is empty)
 };
 
 }  // namespace chassis::fuzz
