@@ -3,7 +3,7 @@
 // counting subscriber and the recorder on the same stream in the same run.
 //
 //   bridge_bench [--rates 20000] [--seconds 10] [--vendor cyclonedds|fastdds] [--out DIR]
-//                [--fifo PRIO] [--bridge-config YAML]
+//                [--fifo PRIO [--recorder-normal]] [--bridge-config YAML]
 //
 // Per rate: starts a counting subscriber (bridge_bench count: a typed reader
 // whose callback only counts and notes the latency from the sample's
@@ -148,6 +148,7 @@ int main(int argc, char** argv) {
   std::string rates = "20000", vendor = "cyclonedds", out_dir = "/tmp", extra_config;
   double seconds = 10;
   int fifo = 0;
+  bool recorder_normal = false;
   app.add_option("--rates", rates, "comma-separated sample rates (1/s)");
   app.add_option("--seconds", seconds, "publishing time per rate")->check(CLI::Range(1.0, 600.0));
   app.add_option("--vendor", vendor, "DDS vendor of every process")->check(cs::cli::one_of({"cyclonedds", "fastdds"}));
@@ -155,6 +156,9 @@ int main(int argc, char** argv) {
   app.add_option("--fifo", fifo,
                  "run this tool and every process it starts under SCHED_FIFO at this priority (needs root)")
       ->check(CLI::Range(1, 99));
+  app.add_flag("--recorder-normal", recorder_normal,
+               "under --fifo, start the recorder at normal priority (SCHED_OTHER through chrt), as deploy/sim.yaml "
+               "runs it: its compression then no longer holds a core at the bridge's priority");
   app.add_option("--bridge-config", extra_config,
                  "YAML lines added to the bridge's configuration, e.g. 'queue_depth: {state: 64}'");
   if (auto code = app.parse_command_line(argc, argv)) return *code;
@@ -184,8 +188,10 @@ int main(int argc, char** argv) {
     const long n_total = static_cast<long>(static_cast<double>(rate) * seconds);
     const std::string file = out_dir + "/bridge_bench_" + std::to_string(rate) + ".mcap";
     cs::testing::Process counter({cs::testing::bin("bridge_bench"), "count", std::to_string(n_total)});
-    cs::testing::Process rec({cs::testing::bin("logger"), "record", "-o", file, "--topics", kTopic, "--quiet",
-                              "--reader-depth", "4096"});
+    std::vector<std::string> rec_argv{cs::testing::bin("logger"), "record", "-o", file, "--topics", kTopic, "--quiet",
+                                      "--reader-depth", "4096"};
+    if (recorder_normal && fifo > 0) rec_argv.insert(rec_argv.begin(), {"/usr/bin/chrt", "--other", "0"});
+    cs::testing::Process rec(rec_argv);
     cs::testing::Process bridge({cs::testing::bin("bridge"), "--config", cfg, "--name", "bench_bridge"});
     if (!counter.wait_for_output("ready", 20s) || !rec.wait_for_output("logger ready", 20s) ||
         !bridge.wait_for_output("bridge ready", 20s)) {
