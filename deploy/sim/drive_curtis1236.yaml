@@ -65,6 +65,12 @@ controller:
   quick_stop_time_s: 1.0
   # Below this a ramped-down drive counts as stopped and switches its bridge off.
   stop_speed_rpm: 10
+  # The spring-applied brake on the motor, set by the controller's EM-brake
+  # output whenever its bridge is off (disabled, faulted, never enabled) and
+  # released when it drives. Assumed: the size fitted to 4-5 kW traction
+  # motors; 16 N m x 30 holds the 3000 kg vehicle (full payload) on a 29 %
+  # grade, far past the floors of deploy/campaign/vehicles.yaml (<= 2 %).
+  brake_holding_torque_nm: 16
   # Throttle mode: |throttle| at or below this commands zero speed. Assumed.
   throttle_deadband_pct: 2
   # Watchdog: no command for this long -> fault 72 PDO_TIMEOUT, ramp to a

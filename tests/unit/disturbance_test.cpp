@@ -138,6 +138,63 @@ TEST_P(SlopeTorque, IsTheWeightsDownhillPartPlusRollingResistance) {
 INSTANTIATE_TEST_SUITE_P(Models, SlopeTorque, ::testing::Values(ContactModel::Rigid, ContactModel::Slip),
                          [](const auto& info) { return info.param == ContactModel::Rigid ? "Rigid" : "Slip"; });
 
+TEST_P(SlopeTorque, DisabledDrivesHoldTheVehicleWithTheirBrakesOrItRollsAway) {
+  // Stopped on a 5 % grade and then disabled, as the stack disables the
+  // drives once the operator has stopped: the drives switch their bridges off
+  // at rest and set their EM brakes, which hold the shaft against the
+  // weight's downhill part; at rest the rolling resistance has faded (its
+  // smoothing), so per wheel, at the motor,
+  //   T = m g sin(theta) R / (4 N)
+  // = 1.8 N m, well inside the shipped 16 N m. Without a brake the same
+  // vehicle rolls away, the grade beating the rolling resistance.
+  auto p = shipped_centred();
+  p.chassis.contact = GetParam();
+  const double theta = std::atan(0.05), m = 2000.0, r = 0.225;
+  p.chassis.ground.slope.angle_rad = theta;
+  p.chassis.ground.slope.downhill_heading_rad = 0.0;  // downhill is +x
+  ASSERT_GT(std::sin(theta), p.chassis.rolling_resistance * std::cos(theta)) << "the grade must beat the resistance";
+  // 1 s enabled at zero, then 10 s disabled; returns where the body was
+  // 1 s after the disable (the brakes set and loaded).
+  const auto park = [&](Plant& plant) {
+    drive_twist(plant, {0.0, 0.0, 0.0}, 1.0);
+    double x_set = 0.0;
+    for (int k = 0; k < 10000; ++k) {
+      if (k % 10 == 0) {
+        for (int i = 0; i < 4; ++i) plant.command(i, {false, false, CommandMode::Speed, 0.0, 0.0});
+      }
+      plant.step();
+      if (k == 1000) x_set = plant.truth().pose.x_m;
+    }
+    return x_set;
+  };
+  Plant braked(p);
+  const double start_x = braked.truth().pose.x_m;
+  const double set_x = park(braked);
+  const double hold = m * kG * std::sin(theta) * r / 4.0 / p.drive.gear_ratio;
+  ASSERT_GT(p.drive.brake_holding_torque_nm, hold);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_FALSE(braked.drive(i).status().bridge_enabled) << "wheel " << i + 1;
+    EXPECT_TRUE(braked.drive(i).status().brake_set) << "wheel " << i + 1;
+    // The brake carries the downhill load (at rest the gearbox passes it
+    // whole: no power flows).
+    EXPECT_NEAR(std::abs(braked.drive(i).status().brake_torque_nm), hold, 0.1 * hold) << "wheel " << i + 1;
+  }
+  // Held: the rigid contact stands still; the slip model's rollers creep
+  // under a standing force by its slip law even on a locked wheel (about a
+  // millimetre per second here), while the unbraked vehicle below rolls
+  // metres.
+  EXPECT_LT(std::hypot(braked.truth().twist.vx_mps, braked.truth().twist.vy_mps), 2e-3);
+  EXPECT_LT(std::abs(set_x - start_x), 0.02) << "the sag of the drives' hold and of the brakes' setting";
+  EXPECT_LT(std::abs(braked.truth().pose.x_m - set_x), 0.02) << "9 s on the brakes";
+
+  auto free = p;
+  free.drive.brake_holding_torque_nm = 0.0;
+  Plant rolling(free);
+  const double free_set_x = park(rolling);
+  EXPECT_GT(rolling.truth().twist.vx_mps, 0.1) << "no brake: it rolls downhill";
+  EXPECT_GT(rolling.truth().pose.x_m - free_set_x, 1.0);
+}
+
 TEST(Slope, AVehicleLeftStandingRollsDownhillAtTheGradesAcceleration) {
   // Drives off (no torque, no resistance): a = g sin(theta) along the fall
   // line, scaled by the wheels' inertia as for equal torques, whatever the

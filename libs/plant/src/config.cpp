@@ -46,6 +46,7 @@ DriveParams read_drive(const config::Node& root) {
   p.quick_stop_time_s = controller.get<double>("quick_stop_time_s", in_range(0.01, 100.0));
   p.stop_speed_motor_radps = controller.get<double>("stop_speed_rpm", in_range(0.0, 1000.0)) * kRadpsPerRpm;
   p.throttle_deadband_pct = controller.get<double>("throttle_deadband_pct", in_range(0.0, 99.0));
+  p.brake_holding_torque_nm = controller.get_or<double>("brake_holding_torque_nm", 0.0, in_range(0.0, 10000.0));
   p.command_timeout_s = controller.get<double>("command_timeout_ms", in_range(0.0, 65535.0)) * 1e-3;
 
   const auto thermal = root.at("thermal");

@@ -47,6 +47,7 @@ void DriveParams::validate() const {
   require(positive(decel_time_s), "decel_time_s", decel_time_s, "> 0 s");
   require(positive(quick_stop_time_s), "quick_stop_time_s", quick_stop_time_s, "> 0 s");
   require(non_negative(stop_speed_motor_radps), "stop_speed_motor_radps", stop_speed_motor_radps, ">= 0 rad/s");
+  require(non_negative(brake_holding_torque_nm), "brake_holding_torque_nm", brake_holding_torque_nm, ">= 0 N m");
   require(std::isfinite(throttle_deadband_pct) && throttle_deadband_pct >= 0.0 && throttle_deadband_pct < 100.0,
           "throttle_deadband_pct", throttle_deadband_pct, "in [0, 100)");
   require(non_negative(command_timeout_s), "command_timeout_s", command_timeout_s, ">= 0 s (0 = no watchdog)");
@@ -200,11 +201,32 @@ double Drive::step(double wheel_speed_radps, double dt_s) {
                      (temperature_c_ - params_.ambient_c) / params_.thermal_resistance_k_per_w) /
                     params_.thermal_capacity_j_per_k;
 
+  // The EM brake, with the bridge off: static friction up to its holding
+  // torque, modelled as a stiff hold of the shaft at zero angle change: a PI
+  // on the shaft speed with the speed loop's Kp (stable at this step for the
+  // lightest load the shaft sees, sim README) and an integral 20 Kp, its zero
+  // below the loaded crossover, so that a standing load such as a slope is
+  // held after a sag of load / (20 Kp) rad of shaft (under a millimetre of
+  // travel for the campaign's floors); past the holding torque it slips and
+  // passes only that torque. Mechanical: no current-loop lag, no ripple.
+  double brake = 0.0;
+  if (!bridge_ && params_.brake_holding_torque_nm > 0.0) {
+    const double hold = params_.brake_holding_torque_nm;
+    const double ki = 20.0 * params_.kp_nm_per_radps;
+    const double request = -params_.kp_nm_per_radps * w + brake_integral_nm_;
+    brake = std::clamp(request, -hold, hold);
+    if (brake == request || (request > 0.0) != (w < 0.0)) brake_integral_nm_ -= ki * w * dt_s;
+    brake_integral_nm_ = std::clamp(brake_integral_nm_, -hold, hold);
+  } else {
+    brake_integral_nm_ = 0.0;
+  }
+
   // Gearbox loss from the power flow: motoring the wheel gets eta N T,
   // braking (the wheel drives the motor) costs N T / eta. A smooth blend over
   // +-1 W keeps the torque continuous when the speed crosses zero.
-  const double flow = std::tanh(torque * w / 1.0);
-  const double wheel_torque = params_.gear_ratio * torque * std::pow(params_.gear_efficiency, flow);
+  const double shaft = torque + brake;
+  const double flow = std::tanh(shaft * w / 1.0);
+  const double wheel_torque = params_.gear_ratio * shaft * std::pow(params_.gear_efficiency, flow);
 
   status_.setpoint_motor_radps = ramp_motor_radps_;
   status_.motor_speed_radps = w;
@@ -214,6 +236,8 @@ double Drive::step(double wheel_speed_radps, double dt_s) {
   status_.current_a = current;
   status_.temperature_c = temperature_c_;
   status_.bridge_enabled = bridge_;
+  status_.brake_set = !bridge_ && params_.brake_holding_torque_nm > 0.0;
+  status_.brake_torque_nm = brake;
   status_.quick_stop = quick_stop;
   status_.warning = temperature_c_ > params_.cutback_start_c;
   status_.torque_limited = limited;

@@ -68,6 +68,13 @@ struct DriveParams {
 
   double throttle_deadband_pct = 0.0;  // [0, 100): |throttle| below it commands zero
 
+  // The spring-applied brake on the motor shaft, driven by the controller's
+  // EM-brake output: set whenever the bridge is off (the drive disabled,
+  // faulted or never enabled, once it has ramped down to stop_speed), released
+  // when the drive runs. It holds the shaft up to this torque; 0: no brake
+  // fitted (the shaft turns freely with the bridge off).
+  double brake_holding_torque_nm = 0.0;
+
   // Watchdog: no command for this long -> fault 72. 0 disables it.
   double command_timeout_s = 0.0;
 
@@ -112,6 +119,8 @@ struct DriveStatus {
   double current_a = 0.0;         // motor RMS phase current
   double temperature_c = 0.0;     // controller heatsink
   bool bridge_enabled = false;    // power stage on (Curtis "interlock" closed, drive enabled)
+  bool brake_set = false;         // the EM brake holds the shaft (bridge off, a brake fitted)
+  double brake_torque_nm = 0.0;   // what the brake puts on the motor shaft
   bool quick_stop = false;        // a quick stop is in force
   bool warning = false;           // thermal cutback active
   bool torque_limited = false;    // the PI asked for more than the limits allow
@@ -155,6 +164,7 @@ class Drive {
   double integral_nm_ = 0.0;
   double temperature_c_ = 0.0;
   double lagged_torque_nm_ = 0.0;  // behind the current loop's lag
+  double brake_integral_nm_ = 0.0; // the brake's static hold (step())
   double motor_angle_rad_ = 0.0;   // for the torque ripple
   std::uint16_t fault_ = kFaultNone;
   DriveStatus status_{};
