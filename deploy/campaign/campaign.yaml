@@ -23,11 +23,10 @@ scenarios:
 controllers:
   - {name: fixed, fuzzy_pid: ../config/fuzzy_pid_fixed.yaml}
   - {name: fuzzy, fuzzy_pid: ../config/fuzzy_pid.yaml}
-  # The tuned pair exists once `chassis-campaign tune --out deploy/config` has written
-  # their files (tools/campaign/README.md); until then these two stay commented out,
-  # and so do the comparisons that name them.
-  # - {name: fixed-tuned, fuzzy_pid: ../config/fuzzy_pid_fixed_tuned.yaml}
-  # - {name: fuzzy-tuned, fuzzy_pid: ../config/fuzzy_pid_fuzzy_tuned.yaml}
+  # The tuned pair: `chassis-campaign tune` with the budget below wrote them
+  # (docs/campaign/tuning/tuning.md); a new tune replaces these two files.
+  - {name: fixed-tuned, fuzzy_pid: ../config/fuzzy_pid_fixed_tuned.yaml}
+  - {name: fuzzy-tuned, fuzzy_pid: ../config/fuzzy_pid_fuzzy_tuned.yaml}
 imu_loop:
   channel: ../control/body_yaw_rate_pid.yaml
   timeout_ms: 25
@@ -35,13 +34,13 @@ imu_loop:
 # The paired comparisons of the report (a - b on the same vehicles).
 comparisons:
   - [fuzzy, fixed]                 # as shipped: the same base gains, with and without the tuner
-  # - [fuzzy-tuned, fixed-tuned]     # the question: each tuned with the same effort
-  # - [fuzzy-tuned, fuzzy]           # what tuning did for each
-  # - [fixed-tuned, fixed]
+  - [fuzzy-tuned, fixed-tuned]       # the question: each tuned with the same effort
+  - [fuzzy-tuned, fuzzy]             # what tuning did for each
+  - [fixed-tuned, fixed]
   - [fixed+imu, fixed]             # what the gyro loop does, per controller
   - [fuzzy+imu, fuzzy]
-  # - [fixed-tuned+imu, fixed-tuned]
-  # - [fuzzy-tuned+imu, fuzzy-tuned]
+  - [fixed-tuned+imu, fixed-tuned]
+  - [fuzzy-tuned+imu, fuzzy-tuned]
 
 # chassis-campaign tune: the same budget, optimiser and objective for both.
 tuning:

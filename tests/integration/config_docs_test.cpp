@@ -226,7 +226,8 @@ std::vector<std::string> readmes_for(const std::string& file) {
       {std::regex(R"(deploy/vehicles/.*\.yaml)"), "deploy/vehicles/README.md"},
       {std::regex(R"(deploy/drives/.*\.yaml)"), "deploy/drives/README.md"},
       {std::regex(R"(deploy/control/fuzzy_pid_rules\.yaml)"), "libs/fuzzy/README.md"},
-      {std::regex(R"(deploy/control/.*_pid\.yaml)"), "libs/control/README.md"},
+      // a channel file, and the tuned ones chassis-campaign tune writes beside it
+      {std::regex(R"(deploy/control/.*_pid(_[a-z]+_tuned)?\.yaml)"), "libs/control/README.md"},
       {std::regex(R"(deploy/campaign/(campaign|vehicles)\.yaml)"), "tools/campaign/README.md"},
       // A scenario's disturbances: the plant's `disturbances:` keys.
       {std::regex(R"(deploy/campaign/disturbance-.*\.yaml)"), "libs/plant/README.md"},

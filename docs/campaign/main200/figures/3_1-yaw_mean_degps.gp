@@ -10,6 +10,6 @@ set grid ytics
 set key off
 set xtics rotate by -25
 set logscale y
-set xtics ('fixed' 1, 'fuzzy' 2)
-set xrange [0.3:2.7]
-plot for [i=1:2] 'docs/campaign/main200/figures/3_1-yaw_mean_degps.dat' using (i):i
+set xtics ('fixed' 1, 'fuzzy' 2, 'fixed-tuned' 3, 'fuzzy-tuned' 4)
+set xrange [0.3:4.7]
+plot for [i=1:4] 'docs/campaign/main200/figures/3_1-yaw_mean_degps.dat' using (i):i

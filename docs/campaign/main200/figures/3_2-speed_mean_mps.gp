@@ -9,6 +9,6 @@ set pointsize 0.35
 set grid ytics
 set key off
 set xtics rotate by -25
-set xtics ('fixed' 1, 'fuzzy' 2)
-set xrange [0.3:2.7]
-plot for [i=1:2] 'docs/campaign/main200/figures/3_2-speed_mean_mps.dat' using (i):i
+set xtics ('fixed' 1, 'fuzzy' 2, 'fixed-tuned' 3, 'fuzzy-tuned' 4)
+set xrange [0.3:4.7]
+plot for [i=1:4] 'docs/campaign/main200/figures/3_2-speed_mean_mps.dat' using (i):i

@@ -1,6 +1,6 @@
 set terminal pngcairo size 1000,560 noenhanced font 'DejaVu Sans,10'
-set output 'docs/campaign/imu100/figures/3_2-yaw_mean_degps.png'
-set title '3.2: yaw-rate error, mean |wz - wz_sp| (deg/s), 100 vehicles'
+set output 'docs/campaign/imu200/figures/3_2-yaw_mean_degps.png'
+set title '3.2: yaw-rate error, mean |wz - wz_sp| (deg/s), 200 vehicles'
 set style fill solid 0.3 border -1
 set style boxplot outliers pointtype 7
 set style data boxplot
@@ -11,4 +11,4 @@ set key off
 set xtics rotate by -25
 set xtics ('fixed' 1, 'fixed+imu' 2, 'fuzzy' 3, 'fuzzy+imu' 4)
 set xrange [0.3:4.7]
-plot for [i=1:4] 'docs/campaign/imu100/figures/3_2-yaw_mean_degps.dat' using (i):i
+plot for [i=1:4] 'docs/campaign/imu200/figures/3_2-yaw_mean_degps.dat' using (i):i

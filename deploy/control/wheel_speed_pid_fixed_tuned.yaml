@@ -1,6 +1,7 @@
-# Tuned by `chassis-campaign tune --out /tmp/control-campaign/tune --budget 12 --train 6 --validate 10` (12 evaluations; docs/campaign.md, "Tuning").
+# Tuned by `chassis-campaign tune --out /work/out/tune` (55 evaluations; docs/campaign.md, "Tuning").
+# Copied from that run's folder; paths made relative to this file.
 mode: fuzzy
-gains: {kp: 1.686675989041613, ki: 6.3918867379739099, kd: 0.045462570536981911}
+gains: {kp: 0.8966692010818299, ki: 5.3583011802142577, kd: 0.026016588837845852}
 gain_limits:
   kp: [0.5, 4.0]
   ki: [0.0, 12.0]
@@ -9,7 +10,7 @@ output_limits: [-12.0, 12.0]
 output_rate_limit: 60.0
 derivative_filter_s: 0.02
 fuzzy:
-  rule_base: ../../../deploy/control/fuzzy_pid_rules.yaml
+  rule_base: fuzzy_pid_rules.yaml
   inputs: {abs_error: E, abs_error_rate: EC}
   outputs: {kp: dKp, ki: dKi, kd: dKd}
   scale:

@@ -1,6 +1,6 @@
 set terminal pngcairo size 1000,560 noenhanced font 'DejaVu Sans,10'
-set output 'docs/campaign/imu100/figures/3_2-speed_mean_mps.png'
-set title '3.2: speed error, mean |v - v_sp| (m/s), 100 vehicles'
+set output 'docs/campaign/imu200/figures/3_4-radius_error_pct.png'
+set title '3.4: turning-radius error, max |R/R0 - 1| over the bins (%), 200 vehicles'
 set style fill solid 0.3 border -1
 set style boxplot outliers pointtype 7
 set style data boxplot
@@ -9,6 +9,7 @@ set pointsize 0.35
 set grid ytics
 set key off
 set xtics rotate by -25
+set logscale y
 set xtics ('fixed' 1, 'fixed+imu' 2, 'fuzzy' 3, 'fuzzy+imu' 4)
 set xrange [0.3:4.7]
-plot for [i=1:4] 'docs/campaign/imu100/figures/3_2-speed_mean_mps.dat' using (i):i
+plot for [i=1:4] 'docs/campaign/imu200/figures/3_4-radius_error_pct.dat' using (i):i
