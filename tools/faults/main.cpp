@@ -62,8 +62,8 @@ std::string row(const cf::Cell& c, const cf::Result& r, const cf::Bounds& b) {
 }
 
 const char* kHeader =
-    "| fault | DDS | speed at fault (m/s) | time to rest (s) | bound (s) | peak after (m/s) | motion without reset | "
-    "peak after reset (m/s) | verdict |\n|---|---|---|---|---|---|---|---|---|\n";
+    "| hit | fault | DDS | speed at fault (m/s) | time to rest (s) | bound (s) | peak after (m/s) | "
+    "motion without reset | peak after reset (m/s) | verdict |\n|---|---|---|---|---|---|---|---|---|---|\n";
 
 }  // namespace
 
