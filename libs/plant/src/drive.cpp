@@ -204,11 +204,12 @@ double Drive::step(double wheel_speed_radps, double dt_s) {
   // The EM brake, with the bridge off: static friction up to its holding
   // torque, modelled as a stiff hold of the shaft at zero angle change: a PI
   // on the shaft speed with the speed loop's Kp (stable at this step for the
-  // lightest load the shaft sees, sim README) and an integral 20 Kp, its zero
-  // below the loaded crossover, so that a standing load such as a slope is
-  // held after a sag of load / (20 Kp) rad of shaft (under a millimetre of
-  // travel for the campaign's floors); past the holding torque it slips and
-  // passes only that torque. Mechanical: no current-loop lag, no ripple.
+  // lightest load the shaft sees: deploy/sim/drive_curtis1236.yaml) and an
+  // integral 20 Kp, its zero below the loaded crossover, so that a standing
+  // load such as a slope is held after a sag of load / (20 Kp) rad of shaft
+  // (under a millimetre of travel for the campaign's floors); past the
+  // holding torque it slips and passes only that torque. Mechanical: no
+  // current-loop lag, no ripple.
   double brake = 0.0;
   if (!bridge_ && params_.brake_holding_torque_nm > 0.0) {
     const double hold = params_.brake_holding_torque_nm;
