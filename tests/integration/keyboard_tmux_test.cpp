@@ -152,6 +152,11 @@ TEST(KeyboardTeleop, DrivenFromARealTerminal) {
   std::this_thread::sleep_for(300ms);
   tmux.keys("r");
   ASSERT_TRUE(OperatorBus::until([&] { return estop_state() == false; }, 3s)) << bus.diagnostic_keys();
+  // After the release the planner moves only once it has seen the controls at
+  // rest (services/planner/README.md); a person's next key comes well after
+  // that, but keys sent within the planner's next step raced it under load
+  // (a CI run: "moving again after the reset" failed with vx 0).
+  std::this_thread::sleep_for(300ms);
 
   // 1 then the Up arrow: omni again, forward.
   tmux.keys("1");
