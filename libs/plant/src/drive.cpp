@@ -211,7 +211,8 @@ double Drive::step(double wheel_speed_radps, double dt_s) {
   // holding torque it slips and passes only that torque. Mechanical: no
   // current-loop lag, no ripple.
   double brake = 0.0;
-  if (!bridge_ && params_.brake_holding_torque_nm > 0.0) {
+  const bool brake_set = !bridge_ && params_.brake_holding_torque_nm > 0.0;
+  if (brake_set) {
     const double hold = params_.brake_holding_torque_nm;
     const double ki = 20.0 * params_.kp_nm_per_radps;
     const double request = -params_.kp_nm_per_radps * w + brake_integral_nm_;
@@ -237,7 +238,7 @@ double Drive::step(double wheel_speed_radps, double dt_s) {
   status_.current_a = current;
   status_.temperature_c = temperature_c_;
   status_.bridge_enabled = bridge_;
-  status_.brake_set = !bridge_ && params_.brake_holding_torque_nm > 0.0;
+  status_.brake_set = brake_set;
   status_.brake_torque_nm = brake;
   status_.quick_stop = quick_stop;
   status_.warning = temperature_c_ > params_.cutback_start_c;
